@@ -1,0 +1,76 @@
+"""The dialogue-manager subcommands of ``socialdm`` (parse, chat, simulate, train, experiment).
+
+Each handler lives next to what it runs and is imported only when its command is used.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+from typing import Callable
+
+
+def _lazy(target: str) -> Callable[[argparse.Namespace], int]:
+    module, _, func = target.partition(":")
+
+    def run(args: argparse.Namespace) -> int:
+        return getattr(importlib.import_module(module), func)(args) or 0
+
+    return run
+
+
+def add_commands(sub: argparse._SubParsersAction) -> None:
+    """Register the dm_core commands on a subparsers object."""
+    p = sub.add_parser("parse", help="parse utterances into dialogue acts (JSON lines)")
+    p.add_argument("--domain", default="towninfo")
+    p.add_argument("text", nargs="*", help="an utterance; without it, one utterance per line from stdin")
+    p.set_defaults(func=_lazy("dm_core.nlu.cli:run_parse"))
+
+    p = sub.add_parser("chat", help="talk to the dialogue manager in the terminal")
+    p.add_argument("--domain", default="towninfo")
+    p.add_argument("--policy", default="expert", help="'expert' or a policy file")
+    p.add_argument("--verbose", action="store_true", help="show partitions and the summary action each turn")
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(func=_lazy("dm_core.chat:run_chat"))
+
+    p = sub.add_parser("simulate", help="run test dialogues against the simulated user")
+    p.add_argument("--domain", default="towninfo")
+    p.add_argument("--policy", default="expert", help="'expert', 'random' or a policy file")
+    p.add_argument("--dialogues", type=int, default=500)
+    p.add_argument("--error-rate", type=float, default=0.15)
+    p.add_argument("--nbest", type=int, default=3)
+    p.add_argument("--profile", default="average")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_lazy("dm_core.experiments.cli:run_simulate"))
+
+    p = sub.add_parser("train", help="train a policy online against the simulated user")
+    p.add_argument("--domain", default="towninfo")
+    p.add_argument("--condition", default="baseline")
+    p.add_argument("--dialogues", type=int, default=1000)
+    p.add_argument("--error-rate", type=float, default=0.15)
+    p.add_argument("--nbest", type=int, default=3)
+    p.add_argument("--profile", default="average")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, help="where to save the trained policy (JSON)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_lazy("dm_core.experiments.cli:run_train"))
+
+    p = sub.add_parser("experiment", help="run a study from a config file (TOML)")
+    p.add_argument("config")
+    p.add_argument("--out", default=None, help="output folder (default: runs/<study name>)")
+    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--seeds", type=int, default=None, help="override the number of seeds")
+    p.add_argument("--dialogues", type=int, default=None, help="override the dialogues per run")
+    p.set_defaults(func=_lazy("dm_core.experiments.cli:run_experiment"))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="socialdm", description=__doc__.splitlines()[0])
+    add_commands(parser.add_subparsers(dest="command", required=True))
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return int(args.func(args))

@@ -1,0 +1,1 @@
+"""socialdm's trial server: FastAPI app, SQL store, learner service, export."""

@@ -1,0 +1,61 @@
+import pytest
+
+from dm_core.acts import Act, ActParseError, canonical, format, parse
+
+CANONICAL = [
+    "hello()",
+    "inform(type=restaurant,food=chinese)",
+    "request(phone)|request(addr)",
+    "confirm(area=north)",
+    "affirm()",
+    "negate(food=indian)",
+    "deny(food=indian)",
+    "reqalts()",
+    "repeat()",
+    "thankyou()",
+    "bye()",
+    "null()",
+    "inform(near=main square)",
+    "inform(area=dontcare)",
+    "confreq(food=chinese,area)",
+    "inform(name=the express,pricerange=cheap)",
+    "select(area=north,area=south)",
+]
+
+
+@pytest.mark.parametrize("s", CANONICAL)
+def test_round_trip(s):
+    assert format(parse(s)) == s
+
+
+def test_items_are_put_in_canonical_order():
+    assert canonical("inform(food=chinese, type=restaurant)") == "inform(type=restaurant,food=chinese)"
+    assert canonical("confreq(area,food=chinese)") == "confreq(food=chinese,area)"
+    assert str(Act.make("inform", pricerange="cheap", name="x")) == "inform(name=x,pricerange=cheap)"
+
+
+def test_accessors():
+    (a,) = parse("confreq(food=chinese,area)")
+    assert a.pairs() == (("food", "chinese"),)
+    assert a.bare_slots() == ("area",)
+    assert a.value_of("food") == "chinese" and a.value_of("area") is None
+
+
+@pytest.mark.parametrize(
+    "bad, pos, words",
+    [
+        ("inform(food=chinese", 19, "missing ')'"),
+        ("inform food=chinese)", 19, "unbalanced"),
+        ("shout(food=chinese)", 0, "unknown act type"),
+        ("inform(food=)", 12, "no value"),
+        ("inform(,food=x)", 7, "empty item"),
+        ("inform(Food=x)", 7, "not a lower-case identifier"),
+        ("", 0, "empty act string"),
+        ("hello()|", 8, "empty act"),
+    ],
+)
+def test_malformed_strings_say_where_and_why(bad, pos, words):
+    with pytest.raises(ActParseError) as e:
+        parse(bad)
+    assert e.value.position == pos
+    assert words in str(e.value)
