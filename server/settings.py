@@ -1,0 +1,52 @@
+"""Server settings, read from ``SOCIALDM_*`` environment variables (pydantic-settings)."""
+
+from __future__ import annotations
+
+import secrets
+from functools import lru_cache
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+DEFAULT_TOKENS = frozenset({"", "change-me", "changeme", "admin", "secret", "default"})
+
+
+class SettingsError(RuntimeError):
+    """Settings that the server refuses to start with."""
+
+
+class Settings(BaseSettings):
+    """Every server option. Outside dev mode a missing or default admin token is refused."""
+
+    model_config = SettingsConfigDict(env_prefix="SOCIALDM_", extra="ignore")
+
+    database_url: str = "sqlite:///./var/socialdm.sqlite3"
+    admin_token: str | None = None
+    dev: bool = False
+    trial: str | None = Field(default=None, description="trial config path (TOML or YAML); default: the demo trial")
+    max_text_chars: int = 500
+    max_nbest: int = 10
+    max_body_bytes: int = 64 * 1024
+    rate_limit_per_minute: int = 600
+    idle_timeout_s: int | None = Field(default=None, description="overrides the trial's idle timeout")
+    sweep_interval_s: float = 30.0
+    checkpoint_every: int = 50
+    sqlite_busy_timeout_ms: int = 30000
+
+    def check(self) -> None:
+        """Raise SettingsError if the server must not start with these settings."""
+        if not self.dev and (self.admin_token is None or self.admin_token.strip().lower() in DEFAULT_TOKENS):
+            raise SettingsError("SOCIALDM_ADMIN_TOKEN is missing or a default value; set a secret token "
+                                "(or SOCIALDM_DEV=1 for development)")
+
+    def with_dev_token(self) -> "Settings":
+        """In dev mode, a random admin token when none is set."""
+        if self.dev and not self.admin_token:
+            return self.model_copy(update={"admin_token": secrets.token_urlsafe(18)})
+        return self
+
+
+@lru_cache(maxsize=1)
+def get_settings() -> Settings:
+    """The process's settings (read once)."""
+    return Settings()
