@@ -1,0 +1,90 @@
+"""Handlers of ``socialdm simulate``, ``train`` and ``experiment``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+
+from dm_core.domain import load_domain
+from dm_core.experiments.conditions import get_condition
+from dm_core.experiments.runner import code_version, evaluate, make_policy, train
+from dm_core.experiments.stats import mean_ci, proportion_ci
+
+
+def _load(policy_arg: str, domain):
+    if policy_arg == "random":
+        return make_policy(get_condition("random"), domain)
+    from dm_core.policy import load_policy
+    return load_policy(policy_arg, domain)
+
+
+def _summary(results, seconds: float) -> dict:
+    succ = [r.success for r in results]
+    rate, rate_ci = proportion_ci(int(sum(succ)), len(succ))
+    ret, ret_ci = mean_ci([r.task_return for r in results])
+    turns, turns_ci = mean_ci([r.turns for r in results])
+    return {"dialogues": len(results), "success_rate": round(rate, 4), "success_rate_ci95": round(rate_ci, 4),
+            "avg_reward": round(ret, 3), "avg_reward_ci95": round(ret_ci, 3), "avg_turns": round(turns, 3),
+            "avg_turns_ci95": round(turns_ci, 3), "dialogues_per_s": round(len(results) / seconds, 1) if seconds else None}
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    domain = load_domain(args.domain)
+    policy = _load(args.policy, domain)
+    params = {"profile": args.profile, "error_rate": args.error_rate, "nbest": args.nbest}
+    t0 = time.perf_counter()
+    results = evaluate(policy, domain, params, args.dialogues, [args.seed, 7], max_turns=30)
+    out = {"domain": domain.key, "policy": args.policy, "error_rate": args.error_rate, "nbest": args.nbest,
+           "seed": args.seed, **_summary(results, time.perf_counter() - t0)}
+    _emit(out, args.json)
+    return 0
+
+
+def run_train(args: argparse.Namespace) -> int:
+    from dm_core.policy import save_policy
+
+    domain = load_domain(args.domain)
+    cond = get_condition(args.condition)
+    policy = make_policy(cond, domain)
+    params = {"profile": args.profile, "error_rate": args.error_rate, "nbest": args.nbest}
+    t0 = time.perf_counter()
+    results = train(policy, domain, cond, params, args.dialogues, [args.seed, 11])
+    seconds = time.perf_counter() - t0
+    meta = {"trained": {"domain": domain.key, "condition": cond.to_dict(), "dialogues": args.dialogues,
+                        "error_rate": args.error_rate, "nbest": args.nbest, "profile": args.profile,
+                        "seed": args.seed, "code_version": code_version(),
+                        "command": "socialdm " + " ".join(sys.argv[1:])}}
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    save_policy(policy, args.out, meta=meta)
+    last = results[-100:]
+    out = {"out": args.out, "condition": cond.name, "policy_version": getattr(policy, "version", 0),
+           "last_100": _summary(last, 0.0) | {"dialogues_per_s": None},
+           "train_dialogues_per_s": round(len(results) / seconds, 1)}
+    _emit(out, args.json)
+    return 0
+
+
+def run_experiment(args: argparse.Namespace) -> int:
+    from dm_core.experiments.config import load_study
+    from dm_core.experiments.runner import run_study
+
+    study = load_study(args.config, seeds=args.seeds, dialogues=args.dialogues)
+    out = Path(args.out or Path("runs") / study.name)
+    summary = run_study(study, out, workers=args.workers)
+    print(f"wrote {summary} (and curves, dialogues.csv) for {len(study.units())} runs")
+    return 0
+
+
+def _emit(obj: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(obj))
+    else:
+        for k, v in obj.items():
+            print(f"{k}: {v}")
+
+
+__all__ = ["run_simulate", "run_train", "run_experiment"]

@@ -1,0 +1,62 @@
+"""Named training conditions: which learner, exploration and shaping a policy is trained with."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Condition:
+    """A learning condition of the paper's study (BASELINE, SOCIAL, ...), or a fixed reference policy.
+
+    ``cues`` filters the simulated appraisals ("all", "pos", "neg"); ``shaping`` names a shaper variant of
+    ``dm_core.shaping`` and ``shaping_params`` its parameters (e.g. the scale ``lam``).
+    """
+
+    name: str
+    learner: str = "ktdq"
+    shaping: str = "none"
+    shaping_params: dict[str, Any] = field(default_factory=dict)
+    cues: str = "all"
+    exploration: dict[str, Any] = field(default_factory=lambda: {"kind": "bonus", "beta": 10.0, "beta0": 1.0})
+    ktd: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def learns(self) -> bool:
+        return self.learner in ("ktdq", "ktdsarsa")
+
+    def with_overrides(self, **changes: Any) -> "Condition":
+        """A copy with some fields replaced; dict fields are merged rather than replaced."""
+        merged = {}
+        for k, v in changes.items():
+            cur = getattr(self, k)
+            merged[k] = {**cur, **v} if isinstance(cur, dict) and isinstance(v, dict) else v
+        return replace(self, **merged)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+CONDITIONS: dict[str, Condition] = {c.name: c for c in [
+    Condition("baseline"),
+    Condition("social", shaping="cumulative", shaping_params={"lam": 1.0}),
+    Condition("social-pos", shaping="cumulative", shaping_params={"lam": 1.0}, cues="pos"),
+    Condition("social-neg", shaping="cumulative", shaping_params={"lam": 1.0}, cues="neg"),
+    Condition("social-learned", shaping="learned", shaping_params={"lam": 1.0}),
+    Condition("social-advice", shaping="advice", shaping_params={"lam": 1.0}),
+    Condition("social-naive", shaping="naive", shaping_params={"lam": 1.0}),
+    Condition("social-keep", shaping="cumulative", shaping_params={"lam": 1.0, "keep_terminal": True}),
+    Condition("sarsa", learner="ktdsarsa"),
+    Condition("expert", learner="expert"),
+    Condition("random", learner="random"),
+]}
+
+
+def get_condition(name: str, **overrides: Any) -> Condition:
+    """A named condition, optionally with overridden fields."""
+    try:
+        base = CONDITIONS[name]
+    except KeyError:
+        raise ValueError(f"unknown condition {name!r}; known: {', '.join(CONDITIONS)}") from None
+    return base.with_overrides(**overrides) if overrides else base

@@ -1,0 +1,158 @@
+"""Study configuration (TOML): conditions, seeds, dialogues, user/error settings, grids and profile switches."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import tomllib
+import zlib
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from dm_core.experiments.conditions import Condition, get_condition
+
+CONFIG_DIR = Path(__file__).resolve().parent / "configs"
+USER_KEYS = ("profile", "error_rate", "nbest", "p_flip", "coverage")
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One point of the study's grid: the user and learner parameters every condition is run under."""
+
+    values: tuple[tuple[str, Any], ...]
+
+    @property
+    def key(self) -> str:
+        return ",".join(f"{k}={v}" for k, v in self.values) or "default"
+
+    def as_dict(self) -> dict[str, Any]:
+        return dict(self.values)
+
+
+@dataclass
+class Study:
+    """A parsed study config. ``units()`` lists every (condition, setting, seed) run."""
+
+    name: str
+    domain: str = "towninfo"
+    description: str = ""
+    dialogues: int = 1000
+    seeds: int = 20
+    seed_base: int = 0
+    block: int = 25
+    checkpoints: tuple[int, ...] = (100, 200, 400, 1000)
+    compare_to: str | None = "baseline"
+    user: dict[str, Any] = field(default_factory=lambda: {"profile": "average", "error_rate": 0.15, "nbest": 3,
+                                                          "p_flip": 0.0, "coverage": 1.0})
+    test_every: int = 100
+    test_dialogues: int = 200
+    max_turns: int = 30
+    conditions: list[Condition] = field(default_factory=list)
+    labels: list[str] = field(default_factory=list)
+    grid: dict[str, list[Any]] = field(default_factory=dict)
+    switch: dict[str, Any] | None = None
+    source: str = ""
+
+    def settings(self) -> list[Setting]:
+        keys = list(self.grid)
+        return [Setting(tuple(zip(keys, combo))) for combo in itertools.product(*(self.grid[k] for k in keys))]
+
+    def units(self) -> list["Unit"]:
+        return [Unit(self, label, cond, setting, self.seed_base + s)
+                for setting in self.settings() for label, cond in zip(self.labels, self.conditions)
+                for s in range(self.seeds)]
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["conditions"] = [{"label": lab, **c.to_dict()} for lab, c in zip(self.labels, self.conditions)]
+        d.pop("labels")
+        return d
+
+
+@dataclass(frozen=True)
+class Unit:
+    """One training run: a condition under one setting with one seed."""
+
+    study: Study
+    label: str
+    condition: Condition
+    setting: Setting
+    seed: int
+
+    @property
+    def id(self) -> str:
+        safe = self.setting.key.replace("=", "").replace(",", "_").replace(".", "p")
+        return f"{self.label}__{safe}__s{self.seed}"
+
+    def user_params(self) -> dict[str, Any]:
+        params = dict(self.study.user)
+        params.update({k: v for k, v in self.setting.values if k in USER_KEYS})
+        return params
+
+    def resolved_condition(self) -> Condition:
+        """The condition with grid values that belong to the learner (eta, lam, beta...) applied."""
+        cond = self.condition
+        for k, v in self.setting.values:
+            if k == "eta":
+                cond = cond.with_overrides(ktd={"eta": v})
+            elif k == "lam" and cond.shaping != "none":
+                cond = cond.with_overrides(shaping_params={"lam": v})
+            elif k in ("beta", "beta0"):
+                cond = cond.with_overrides(exploration={k: v})
+        return cond
+
+    def stream(self, *parts: Any) -> list[int]:
+        """Entropy for a seeded stream: same seed and setting give every condition the same users."""
+        return [self.seed, zlib.crc32(self.setting.key.encode()), *(zlib.crc32(str(p).encode()) for p in parts)]
+
+
+def _condition_from(entry: dict[str, Any]) -> tuple[str, Condition]:
+    entry = dict(entry)
+    label = entry.pop("label", None) or entry.get("name")
+    base = entry.pop("base", None) or entry.pop("name")
+    return label, get_condition(base, **entry)
+
+
+def find_config(name_or_path: str) -> Path:
+    """A config file path, or the name of a shipped config (e.g. ``e1``)."""
+    p = Path(name_or_path)
+    if p.exists():
+        return p
+    for cand in (CONFIG_DIR / f"{name_or_path}.toml", *CONFIG_DIR.glob(f"{name_or_path}*.toml")):
+        if cand.exists():
+            return cand
+    raise FileNotFoundError(f"no study config {name_or_path!r} (shipped: {', '.join(sorted(c.stem for c in CONFIG_DIR.glob('*.toml')))})")
+
+
+def load_study(name_or_path: str, *, seeds: int | None = None, dialogues: int | None = None) -> Study:
+    """Parse a study config; ``seeds``/``dialogues`` override the file (for quick runs)."""
+    path = find_config(name_or_path)
+    raw = tomllib.loads(path.read_text())
+    study = Study(name=raw.get("name", path.stem), source=str(path))
+    for key in ("domain", "description", "dialogues", "seeds", "seed_base", "block", "compare_to", "max_turns"):
+        if key in raw:
+            setattr(study, key, raw[key])
+    if "checkpoints" in raw:
+        study.checkpoints = tuple(raw["checkpoints"])
+    study.user = {**study.user, **raw.get("user", {})}
+    test = raw.get("test", {})
+    study.test_every = test.get("every", study.test_every)
+    study.test_dialogues = test.get("dialogues", study.test_dialogues)
+    study.grid = {k: list(v) for k, v in raw.get("grid", {}).items()}
+    study.switch = raw.get("switch")
+    for entry in raw.get("conditions", [{"name": "baseline"}]):
+        label, cond = _condition_from(entry)
+        study.labels.append(label)
+        study.conditions.append(cond)
+    if len(set(study.labels)) != len(study.labels):
+        raise ValueError(f"{path}: condition labels must be unique")
+    if seeds is not None:
+        study.seeds = seeds
+    if dialogues is not None:
+        study.dialogues = dialogues
+        study.checkpoints = tuple(c for c in study.checkpoints if c <= dialogues) or (dialogues,)
+    if study.compare_to is not None and study.compare_to not in study.labels:
+        study.compare_to = None
+    json.dumps(study.to_dict())  # configs must be JSON-safe: they are recorded with the results
+    return study

@@ -1,0 +1,216 @@
+"""Aggregate a study's unit CSVs into curves (PNG), a per-dialogue CSV and a markdown summary with tests."""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dm_core.experiments.config import Setting, Study
+from dm_core.experiments.stats import block_means, cohens_d, holm, mean_ci, welch
+
+
+@dataclass
+class Runs:
+    """Per-seed arrays of one condition under one setting."""
+
+    seeds: list[int]
+    learn: dict[str, np.ndarray]     # field -> [seeds, dialogues]
+    test_at: np.ndarray              # checkpoint dialogue indices
+    test: dict[str, np.ndarray]      # field -> [seeds, checkpoints]
+    speed: list[float]
+
+
+def _read(path: Path) -> list[dict[str, str]]:
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
+def load_runs(study: Study, out_dir: Path) -> dict[tuple[str, str], Runs]:
+    """(setting key, label) -> Runs, from every finished unit."""
+    groups: dict[tuple[str, str], list] = {}
+    for unit in study.units():
+        meta_p = out_dir / "units" / f"{unit.id}.json"
+        if not meta_p.exists():
+            continue
+        meta = json.loads(meta_p.read_text())
+        learn = _read(out_dir / "units" / f"{unit.id}.csv")
+        test = _read(out_dir / "units" / f"{unit.id}.test.csv")
+        groups.setdefault((unit.setting.key, unit.label), []).append((unit.seed, learn, test, meta))
+    runs = {}
+    for key, items in groups.items():
+        items.sort(key=lambda x: x[0])
+        n = min(len(x[1]) for x in items)
+        learn = {f: np.array([[float(r[f]) for r in x[1][:n]] for x in items])
+                 for f in ("success", "task_return", "turns", "appraisals_pos", "appraisals_neg", "shaped_return")}
+        m = min(len(x[2]) for x in items)
+        test_at = np.array([int(r["dialogue"]) for r in items[0][2][:m]])
+        test = {f: np.array([[float(r[f]) for r in x[2][:m]] for x in items])
+                for f in ("test_success", "test_return", "test_turns")}
+        speed = [x[3].get("train_dialogues_per_s") or float("nan") for x in items]
+        runs[key] = Runs([x[0] for x in items], learn, test_at, test, speed)
+    return runs
+
+
+def _fmt(mean: float, half: float, pct: bool = False) -> str:
+    if np.isnan(mean):
+        return "–"
+    return f"{100 * mean:.1f} ± {100 * half:.1f}" if pct else f"{mean:.2f} ± {half:.2f}"
+
+
+def _window(arr: np.ndarray, end: int, width: int) -> np.ndarray:
+    """Per-seed mean over dialogues (end − width, end]."""
+    end = min(end, arr.shape[1])
+    return arr[:, max(0, end - width):end].mean(axis=1)
+
+
+def _test_at(r: Runs, c: int, field: str) -> np.ndarray | None:
+    hit = np.flatnonzero(r.test_at == c)
+    return r.test[field][:, hit[0]] if hit.size else None
+
+
+def _plot(study: Study, setting: Setting, runs: dict[tuple[str, str], Runs], path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = [("learning context: success", "success", True), ("learning context: task return", "task_return", False)]
+    has_test = any(r.test_at.size for (k, _), r in runs.items() if k == setting.key)
+    fig, axes = plt.subplots(1, 3 if has_test else 2, figsize=(15 if has_test else 10, 4.2))
+    for label in study.labels:
+        r = runs.get((setting.key, label))
+        if r is None:
+            continue
+        for ax, (title, field, pct) in zip(axes, panels):
+            blocks = block_means(r.learn[field], study.block)
+            x = (np.arange(blocks.shape[1]) + 1) * study.block
+            stats = np.array([mean_ci(blocks[:, j]) for j in range(blocks.shape[1])])
+            scale = 100 if pct else 1
+            ax.plot(x, scale * stats[:, 0], label=label)
+            ax.fill_between(x, scale * (stats[:, 0] - stats[:, 1]), scale * (stats[:, 0] + stats[:, 1]), alpha=0.2)
+            ax.set_title(title)
+            ax.set_xlabel("training dialogues")
+        if has_test and r.test_at.size:
+            ax = axes[2]
+            stats = np.array([mean_ci(r.test["test_success"][:, j]) for j in range(r.test_at.size)])
+            ax.plot(r.test_at, 100 * stats[:, 0], marker="o", label=label)
+            ax.fill_between(r.test_at, 100 * (stats[:, 0] - stats[:, 1]), 100 * (stats[:, 0] + stats[:, 1]), alpha=0.2)
+            ax.set_title("test context: success (greedy)")
+            ax.set_xlabel("training dialogues")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("% (mean ± 95% CI)")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"{study.name} — {setting.key} ({len(next(iter(runs.values())).seeds)} seeds)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _recovery(study: Study, r: Runs) -> tuple[float, float] | None:
+    """Dialogues after the profile switch until block success regains 90% of its pre-switch level."""
+    if not study.switch:
+        return None
+    after = int(study.switch["after"])
+    pre = _window(r.learn["success"], after, 100)
+    post = r.learn["success"][:, after:]
+    times = []
+    for s in range(post.shape[0]):
+        blocks = block_means(post[s:s + 1], study.block)[0]
+        hit = np.flatnonzero(blocks >= 0.9 * pre[s])
+        times.append((hit[0] + 1) * study.block if hit.size else post.shape[1])
+    return mean_ci(times)
+
+
+def write_report(study: Study, out_dir: Path) -> Path:
+    """Write curves, dialogues.csv and summary.md for what has finished; returns the summary path."""
+    runs = load_runs(study, out_dir)
+    manifest = json.loads((out_dir / "study.json").read_text())
+    lines = [f"# {study.name}", "", study.description, "",
+             f"- domain `{study.domain}`, {study.dialogues} training dialogues per run, seeds "
+             f"{study.seed_base}…{study.seed_base + study.seeds - 1} ({study.seeds}), user {study.user}",
+             f"- test context: every {study.test_every} dialogues, {study.test_dialogues} greedy dialogues "
+             f"(no learning, no exploration) with their own seeded users",
+             f"- config `{Path(study.source).name}`, code version {manifest.get('code_version')}, written "
+             f"{time.strftime('%Y-%m-%d %H:%M:%S')}", ""]
+    with (out_dir / "dialogues.csv").open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["setting", "condition", "seed", "dialogue", "success", "task_return", "turns",
+                    "appraisals_pos", "appraisals_neg"])
+        for (skey, label), r in sorted(runs.items()):
+            for si, seed in enumerate(r.seeds):
+                for d in range(r.learn["success"].shape[1]):
+                    w.writerow([skey, label, seed, d + 1, int(r.learn["success"][si, d]), r.learn["task_return"][si, d],
+                                int(r.learn["turns"][si, d]), int(r.learn["appraisals_pos"][si, d]),
+                                int(r.learn["appraisals_neg"][si, d])])
+    for setting in study.settings():
+        present = [lab for lab in study.labels if (setting.key, lab) in runs]
+        if not present:
+            continue
+        png = out_dir / f"curves_{setting.key.replace('=', '').replace(',', '_').replace('.', 'p') or 'default'}.png"
+        _plot(study, setting, runs, png)
+        lines += [f"## Setting: {setting.key}", "", f"![curves]({png.name})", ""]
+        cps = [c for c in study.checkpoints if c <= study.dialogues]
+        header = "| condition | seeds | " + " | ".join(f"test success @{c}" for c in cps) + \
+                 " | learning success (last 100) | task return (last 100) | AUC success 0–400 | train dialogues/s |"
+        lines += [header, "|" + "---|" * (header.count("|") - 1)]
+        for lab in present:
+            r = runs[(setting.key, lab)]
+            cells = []
+            for c in cps:
+                t = _test_at(r, c, "test_success")
+                cells.append(_fmt(*mean_ci(t), pct=True) if t is not None else _fmt(*mean_ci(_window(r.learn["success"], c, 100)), pct=True) + "ᴸ")
+            auc = _window(r.learn["success"], min(400, study.dialogues), min(400, study.dialogues))
+            lines.append(f"| {lab} | {len(r.seeds)} | " + " | ".join(cells) +
+                         f" | {_fmt(*mean_ci(_window(r.learn['success'], study.dialogues, 100)), pct=True)}"
+                         f" | {_fmt(*mean_ci(_window(r.learn['task_return'], study.dialogues, 100)))}"
+                         f" | {_fmt(*mean_ci(auc), pct=True)} | {np.nanmean(r.speed):.0f} |")
+        lines += ["", "ᴸ: learning-context success over the 100 dialogues before the checkpoint (no test run there).", ""]
+        base = study.compare_to
+        if base and (setting.key, base) in runs:
+            rb = runs[(setting.key, base)]
+            rows, pvals = [], []
+            for lab in present:
+                if lab == base:
+                    continue
+                r = runs[(setting.key, lab)]
+                for c in cps:
+                    a, b = _test_at(r, c, "test_success"), _test_at(rb, c, "test_success")
+                    kind = "test"
+                    if a is None or b is None:
+                        a, b, kind = _window(r.learn["success"], c, 100), _window(rb.learn["success"], c, 100), "learning"
+                    t, p = welch(a, b)
+                    rows.append((lab, c, kind, a.mean() - b.mean(), t, p, cohens_d(a, b)))
+                    pvals.append(p)
+            adj = holm(pvals)
+            lines += [f"Difference to `{base}` in success (Welch's t-test per checkpoint, Holm-corrected over this table):", "",
+                      "| condition | dialogues | context | Δ success (pts) | t | p | p (Holm) | Cohen's d |",
+                      "|---|---|---|---|---|---|---|---|"]
+            for (lab, c, kind, diff, t, p, d), pa in zip(rows, adj):
+                lines.append(f"| {lab} | {c} | {kind} | {100 * diff:+.1f} | {t:.2f} | {p:.3g} | {pa:.3g} | {d:.2f} |")
+            lines.append("")
+            ref400 = _test_at(rb, 400, "test_success")
+            if ref400 is not None:
+                target = ref400.mean()
+                lines += [f"Dialogues needed to reach `{base}`'s mean test success at 400 ({100 * target:.1f}%):", ""]
+                for lab in present:
+                    r = runs[(setting.key, lab)]
+                    means = r.test["test_success"].mean(axis=0)
+                    hit = [int(c) for c, m in zip(r.test_at, means) if c > 0 and m >= target]
+                    lines.append(f"- {lab}: {hit[0] if hit else 'not reached'}")
+                lines.append("")
+        if study.switch:
+            lines += [f"Recovery after the switch to profile `{study.switch['profile']}` at dialogue "
+                      f"{study.switch['after']} (dialogues until block success ≥ 90% of the pre-switch level):", ""]
+            for lab in present:
+                rec = _recovery(study, runs[(setting.key, lab)])
+                lines.append(f"- {lab}: {rec[0]:.0f} ± {rec[1]:.0f}")
+            lines.append("")
+    summary = out_dir / "summary.md"
+    summary.write_text("\n".join(lines) + "\n")
+    return summary
