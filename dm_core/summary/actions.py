@@ -1,0 +1,68 @@
+"""The summary actions and which of them make sense in a belief state (PyDial-like masks, paper §2.3).
+
+Mask rules (True = allowed):
+- greet: only at turn 0, before the user has spoken;
+- request: an applicable slot (entity slot, then the kind's slots) is unfilled in h1;
+- confreq: h1 holds an ungrounded value to confirm *and* an applicable slot is unfilled;
+- confirm: h1 holds an ungrounded value (anything not ``dontcare`` whose grounding is not "grounded");
+- select: h1 and h2 (with mass > 0) hold different values for exactly one slot;
+- offer: h1 has at least one constraint (p-status is not initial);
+- offeralt: something has been offered already (a venue or a no-match);
+- inform: a real venue is in focus and the user's requests are pending;
+- reqmore: a real venue is in focus;
+- bye: always, so that no state is dead.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from dm_core.domain import DONTCARE, Domain
+from dm_core.summary.goal import has_constraint, pending_requests, top_two, unconfirmed, unfilled_slots, venue_in_focus
+
+SUMMARY_ACTIONS = ("greet", "request", "confreq", "confirm", "select", "offer", "offeralt", "inform", "reqmore", "bye")
+ACTION_INDEX = {a: i for i, a in enumerate(SUMMARY_ACTIONS)}
+
+
+def action_index(action: str | int) -> int:
+    """The index of a summary action given by name or index; ValueError if unknown."""
+    if isinstance(action, (int, np.integer)):
+        if not 0 <= int(action) < len(SUMMARY_ACTIONS):
+            raise ValueError(f"summary action index {action} out of range")
+        return int(action)
+    if action not in ACTION_INDEX:
+        raise ValueError(f"unknown summary action {action!r}; expected one of {SUMMARY_ACTIONS}")
+    return ACTION_INDEX[action]
+
+
+def select_slot(h1: Any, h2: Any) -> str | None:
+    """The one slot whose (non-dontcare) values differ between h1 and h2, or None."""
+    if h1 is None or h2 is None or h2.prob <= 0:
+        return None
+    diff = [s for s, v in h1.goal.items()
+            if s in h2.goal and v != h2.goal[s] and DONTCARE not in (v, h2.goal[s])]
+    return diff[0] if len(diff) == 1 else None
+
+
+def action_mask(state: Any, belief: Any, domain: Domain) -> np.ndarray:
+    """Boolean mask over SUMMARY_ACTIONS (see the module docstring for the rules)."""
+    h1, h2 = top_two(belief)
+    goal = dict(h1.goal) if h1 is not None else {}
+    unfilled = bool(unfilled_slots(goal, domain))
+    to_confirm = bool(unconfirmed(h1))
+    focus = venue_in_focus(belief, domain) is not None
+    allowed = {
+        "greet": state.turn == 0,
+        "request": unfilled,
+        "confreq": unfilled and to_confirm,
+        "confirm": to_confirm,
+        "select": select_slot(h1, h2) is not None,
+        "offer": has_constraint(h1),
+        "offeralt": bool(belief.offered) or bool(belief.offered_history),
+        "inform": focus and bool(pending_requests(belief)),
+        "reqmore": focus,
+        "bye": True,
+    }
+    return np.array([allowed[a] for a in SUMMARY_ACTIONS], dtype=bool)

@@ -1,0 +1,83 @@
+"""The linear basis ψ(s) over summary states and the per-action block form φ(s,a) = e_a ⊗ ψ(s) (paper §2.7).
+
+ψ(s), in this order (39 features with the defaults):
+- 1 bias;
+- 9 Gaussian RBFs on (b(h1), b(h2)), centres on the grid ``rbf_centres`` × ``rbf_centres`` (default
+  {0, 0.5, 1}²), width ``rbf_sigma`` (default 0.3);
+- 14 one-hot last-uact (``UACT_TYPES``), 4 one-hot p-status, 7 one-hot h-status;
+- 1 requests pending;
+- 3 one-hot turn buckets, split at ``turn_edges`` (default turns 0–2, 3–7, 8+).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from dm_core.summary.actions import SUMMARY_ACTIONS
+from dm_core.summary.state import H_STATUSES, P_STATUSES, UACT_TYPES, SummaryState
+
+
+class FeatureMap:
+    """ψ(s) of dimension ``n_features``; Q(s,·) = Θ ψ(s) with Θ = θ.reshape(n_actions, n_features)."""
+
+    def __init__(self, actions: Sequence[str] = SUMMARY_ACTIONS, rbf_centres: Sequence[float] = (0.0, 0.5, 1.0),
+                 rbf_sigma: float = 0.3, turn_edges: Sequence[int] = (3, 8)) -> None:
+        self.actions = tuple(actions)
+        self.rbf_centres = tuple(float(c) for c in rbf_centres)
+        self.rbf_sigma = float(rbf_sigma)
+        self.turn_edges = tuple(int(t) for t in turn_edges)
+        c = np.array(self.rbf_centres)
+        self._cx, self._cy = (g.ravel() for g in np.meshgrid(c, c, indexing="ij"))
+        self._uact = {t: i for i, t in enumerate(UACT_TYPES)}
+        self._p = {t: i for i, t in enumerate(P_STATUSES)}
+        self._h = {t: i for i, t in enumerate(H_STATUSES)}
+        n_rbf = len(self._cx)
+        self._o_rbf = 1
+        self._o_uact = self._o_rbf + n_rbf
+        self._o_p = self._o_uact + len(UACT_TYPES)
+        self._o_h = self._o_p + len(P_STATUSES)
+        self._o_req = self._o_h + len(H_STATUSES)
+        self._o_turn = self._o_req + 1
+        self.n_features = self._o_turn + len(self.turn_edges) + 1
+        self.n_actions = len(self.actions)
+        self.dim = self.n_actions * self.n_features
+
+    @property
+    def feature_names(self) -> list[str]:
+        names = ["bias"] + [f"rbf({x:g},{y:g})" for x, y in zip(self._cx, self._cy)]
+        names += [f"uact={t}" for t in UACT_TYPES] + [f"p={t}" for t in P_STATUSES]
+        names += [f"h={t}" for t in H_STATUSES] + ["requests_pending"]
+        bounds = (0,) + self.turn_edges
+        names += [f"turn>={b}" for b in bounds]
+        return names
+
+    def features(self, state: SummaryState) -> np.ndarray:
+        """ψ(s) as a float64 vector of length n_features."""
+        psi = np.zeros(self.n_features)
+        psi[0] = 1.0
+        d2 = (self._cx - state.top) ** 2 + (self._cy - state.second) ** 2
+        psi[self._o_rbf:self._o_uact] = np.exp(-d2 / (2.0 * self.rbf_sigma ** 2))
+        psi[self._o_uact + self._uact.get(state.last_uact, self._uact["null"])] = 1.0
+        psi[self._o_p + self._p[state.p_status]] = 1.0
+        psi[self._o_h + self._h[state.h_status]] = 1.0
+        psi[self._o_req] = 1.0 if state.requests_pending else 0.0
+        psi[self._o_turn + int(np.searchsorted(self.turn_edges, state.turn, side="right"))] = 1.0
+        return psi
+
+    def phi(self, state: SummaryState, action: int | str) -> np.ndarray:
+        """φ(s,a) = e_a ⊗ ψ(s), of length dim."""
+        a = self.actions.index(action) if isinstance(action, str) else int(action)
+        out = np.zeros(self.dim)
+        out[a * self.n_features:(a + 1) * self.n_features] = self.features(state)
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"actions": list(self.actions), "rbf_centres": list(self.rbf_centres),
+                "rbf_sigma": self.rbf_sigma, "turn_edges": list(self.turn_edges)}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "FeatureMap":
+        return cls(actions=d.get("actions", SUMMARY_ACTIONS), rbf_centres=d.get("rbf_centres", (0.0, 0.5, 1.0)),
+                   rbf_sigma=d.get("rbf_sigma", 0.3), turn_edges=d.get("turn_edges", (3, 8)))

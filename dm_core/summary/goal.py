@@ -1,0 +1,87 @@
+"""Questions about the top hypotheses' goal that the summary, the masks and the mapping all ask."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+from dm_core.domain import DONTCARE, Domain, VenueDB
+
+REQUEST_THRESHOLD = 0.4
+
+
+def top_two(belief: Any) -> tuple[Any | None, Any | None]:
+    """The best and second-best hypotheses of a belief (None where absent)."""
+    hyps = belief.hypotheses(2)
+    return (hyps[0] if hyps else None, hyps[1] if len(hyps) > 1 else None)
+
+
+def goal_of(h: Any | None) -> dict[str, str]:
+    return dict(h.goal) if h is not None else {}
+
+
+def excluded_of(h: Any | None) -> dict[str, frozenset[str]]:
+    return dict(h.excluded) if h is not None else {}
+
+
+def has_constraint(h: Any | None) -> bool:
+    """Whether the hypothesis fixes or rules out any value yet."""
+    return bool(goal_of(h)) or any(excluded_of(h).values())
+
+
+def applicable_slots(goal: Mapping[str, str], domain: Domain) -> tuple[str, ...]:
+    """Slots the system may ask about for this goal: the entity slot first, then the kind's slots."""
+    askable = set(domain.system_requestable)
+    slots = [domain.entity_slot] if domain.entity_slot else []
+    slots += [s for s in domain.slots_for(domain.entity_type_of(goal)) if s != domain.entity_slot]
+    return tuple(s for s in slots if s in askable)
+
+
+def unfilled_slots(goal: Mapping[str, str], domain: Domain) -> tuple[str, ...]:
+    """Applicable slots with no value (``dontcare`` counts as filled)."""
+    return tuple(s for s in applicable_slots(goal, domain) if s not in goal)
+
+
+def unconfirmed(h: Any | None) -> tuple[str, ...]:
+    """Slots whose value the hypothesis holds but the user has not yet grounded."""
+    if h is None:
+        return ()
+    return tuple(s for s, v in h.goal.items()
+                 if v != DONTCARE and h.grounding.get(s, "informed") != "grounded")
+
+
+def matching_mask(h: Any | None, domain: Domain) -> int:
+    """Bitset of the venues that meet the hypothesis' goal and avoid its excluded values."""
+    return domain.db.mask(goal_of(h), excluded_of(h))
+
+
+def venue_matches(venue: Mapping[str, str] | None, h: Any | None) -> bool:
+    """Whether a venue meets the goal of h and has none of its excluded values."""
+    if venue is None:
+        return False
+    if not VenueDB.matches(venue, goal_of(h)):
+        return False
+    return not any(venue.get(s) in vals for s, vals in excluded_of(h).items())
+
+
+def pending_requests(belief: Any) -> list[str]:
+    """Requested slots above the threshold, most probable first (slot order on ties)."""
+    req = belief.requested or {}
+    return [s for s, p in sorted(req.items(), key=lambda kv: (-kv[1], kv[0])) if p >= REQUEST_THRESHOLD]
+
+
+def venue_in_focus(belief: Any, domain: Domain) -> dict[str, str] | None:
+    """The venue last offered, if it is a real venue of the database."""
+    name = belief.offered
+    if not name or name == "none":
+        return None
+    return domain.db.by_name(name)
+
+
+def split_entropy(slot: str, mask: int, domain: Domain) -> float:
+    """Entropy of a slot's values among the venues in mask: how much asking it narrows the search."""
+    counts = domain.db.value_counts(slot, mask)
+    total = sum(counts.values())
+    if total == 0:
+        return 0.0
+    return -sum(c / total * math.log(c / total) for c in counts.values())

@@ -1,0 +1,133 @@
+"""The heuristic summary → master mapping: fill a summary action from h1, the partitions and the database.
+
+- request: the unfilled applicable slot whose values split the matching venues most (largest entropy);
+  the entity slot (TownInfo's ``type``) always first;
+- confreq: ``confreq(<h1's ungrounded values>, <next slot>)`` (implicit confirmation plus a request);
+- confirm: ``confirm(slot=v)`` for h1's ungrounded value with the lowest marginal over the partitions;
+- select: ``select(slot=v1,slot=v2)`` with the values of h1 and h2 for the one slot they differ on;
+- offer: ``inform(name=X, <h1's constraints>)``, X the first matching venue not offered yet (the first
+  matching one if all were), or ``inform(name=none, <constraints>)`` when nothing matches;
+- offeralt: the same with a matching venue not offered yet, else ``inform(name=none, ...)``;
+- inform: ``inform(name=X, <requested slot>=<value>, ...)`` about the venue in focus (``none`` when the
+  venue lacks the attribute);
+- reqmore, bye, greet: ``reqmore()``, ``bye()``, ``hello()``.
+When a summary action does not apply (it was masked), the mapping falls back to the nearest act that does.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from dm_core import acts
+from dm_core.acts import Act, Item
+from dm_core.domain import DONTCARE, Domain
+from dm_core.summary.actions import SUMMARY_ACTIONS, select_slot
+from dm_core.summary.goal import (
+    goal_of, matching_mask, pending_requests, split_entropy, top_two, unconfirmed, unfilled_slots,
+    venue_in_focus,
+)
+
+
+def _safe(value: Any) -> str:
+    text = " ".join(acts.make_value_safe(str(value)).split())
+    return text or "none"
+
+
+def next_slot(h: Any, domain: Domain) -> str | None:
+    """The slot to ask next: the entity slot if unfilled, else the one that splits the matches most."""
+    goal = goal_of(h)
+    slots = unfilled_slots(goal, domain)
+    if not slots:
+        return None
+    if domain.entity_slot in slots:
+        return domain.entity_slot
+    mask = matching_mask(h, domain) or domain.db.mask({k: v for k, v in goal.items() if k == domain.entity_slot})
+    best = max(range(len(slots)), key=lambda i: (split_entropy(slots[i], mask, domain), -i))
+    return slots[best]
+
+
+def _constraints(goal: dict[str, str], domain: Domain) -> list[Item]:
+    return [Item(s, goal[s]) for s in domain.informable if s in goal and goal[s] != DONTCARE]
+
+
+def _marginal(belief: Any, slot: str, value: str) -> float:
+    return sum(p for g, _, p in belief.partitions() if g.get(slot) == value)
+
+
+def _request(h: Any, domain: Domain) -> str:
+    slot = next_slot(h, domain)
+    return str(Act("request", (Item(slot),))) if slot else "reqmore()"
+
+
+def _confirm(h: Any, belief: Any, domain: Domain) -> str:
+    slots = unconfirmed(h)
+    if not slots:
+        return _request(h, domain)
+    order = {s: i for i, s in enumerate(domain.informable)}
+    slot = min(slots, key=lambda s: (_marginal(belief, s, h.goal[s]), order.get(s, len(order)), s))
+    return str(Act("confirm", (Item(slot, h.goal[slot]),)))
+
+
+def _confreq(h: Any, belief: Any, domain: Domain) -> str:
+    slot = next_slot(h, domain)
+    slots = unconfirmed(h)
+    if not slots:
+        return _request(h, domain)
+    if slot is None:
+        return _confirm(h, belief, domain)
+    return str(Act("confreq", tuple(Item(s, h.goal[s]) for s in slots) + (Item(slot),)))
+
+
+def _offer(h: Any, belief: Any, domain: Domain, alternative: bool) -> str:
+    goal = goal_of(h)
+    matches = domain.db.indices(matching_mask(h, domain))
+    seen = set(belief.offered_history or ())
+    if belief.offered:
+        seen.add(belief.offered)
+    fresh = [i for i in matches if _safe(domain.db.venues[i].get("name", "")) not in seen]
+    pick = fresh[0] if fresh else (matches[0] if matches and not alternative else None)
+    name = _safe(domain.db.venues[pick]["name"]) if pick is not None else "none"
+    return str(Act("inform", (Item("name", name),) + tuple(_constraints(goal, domain))))
+
+
+def _inform(h: Any, belief: Any, domain: Domain) -> str:
+    venue = venue_in_focus(belief, domain)
+    if venue is None:
+        return _offer(h, belief, domain, alternative=False)
+    slots = pending_requests(belief) or sorted(belief.requested or {})
+    items = [Item("name", _safe(venue["name"]))]
+    items += [Item(s, _safe(venue.get(s, "none"))) for s in dict.fromkeys(slots) if s != "name"]
+    if len(items) == 1:
+        items += [Item(s, _safe(venue[s])) for s in domain.informable if s in venue and s in goal_of(h)]
+    return str(Act("inform", tuple(items)))
+
+
+def _select(h1: Any, h2: Any, belief: Any, domain: Domain) -> str:
+    slot = select_slot(h1, h2)
+    if slot is None:
+        return _confirm(h1, belief, domain)
+    return str(Act("select", (Item(slot, h1.goal[slot]), Item(slot, h2.goal[slot]))))
+
+
+def master_act(action: str, belief: Any, domain: Domain) -> str:
+    """The canonical system act for a summary action in this belief (deterministic)."""
+    if action not in SUMMARY_ACTIONS:
+        raise ValueError(f"unknown summary action {action!r}")
+    h1, h2 = top_two(belief)
+    if action == "greet":
+        return "hello()"
+    if action == "bye":
+        return "bye()"
+    if action == "reqmore":
+        return "reqmore()"
+    if action == "request":
+        return _request(h1, domain)
+    if action == "confreq":
+        return _confreq(h1, belief, domain)
+    if action == "confirm":
+        return _confirm(h1, belief, domain)
+    if action == "select":
+        return _select(h1, h2, belief, domain)
+    if action == "inform":
+        return _inform(h1, belief, domain)
+    return _offer(h1, belief, domain, alternative=action == "offeralt")

@@ -1,0 +1,104 @@
+"""The summary state: the few numbers and labels of a HIS belief that the policy decides from (paper §2.2)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from dm_core import acts
+from dm_core.domain import Domain
+from dm_core.summary.goal import (
+    has_constraint, matching_mask, pending_requests, top_two, venue_in_focus, venue_matches,
+)
+
+# Fixed vocabulary of last-uact; "none" before the user has spoken.
+UACT_TYPES = ("none", "hello", "inform", "request", "confirm", "affirm", "negate", "deny",
+              "reqalts", "reqmore", "repeat", "thankyou", "bye", "null")
+# A multi-act turn is summarised by its most informative act type, first in this list.
+_UACT_PRIORITY = ("bye", "reqalts", "negate", "deny", "request", "confirm", "inform", "affirm",
+                  "reqmore", "thankyou", "repeat", "hello", "null")
+_UACT_ALIASES = {"ack": "affirm"}
+P_STATUSES = ("initial", "none", "unique", "group")
+H_STATUSES = ("initial", "supported", "offered", "accepted", "rejected", "notfound", "completed")
+
+
+@dataclass(frozen=True)
+class SummaryState:
+    """b(h1), b(h2), last user act type, p-status, h-status, whether requests are pending, and the turn."""
+
+    top: float
+    second: float
+    last_uact: str
+    p_status: str
+    h_status: str
+    requests_pending: bool = False
+    turn: int = 0
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "SummaryState":
+        return cls(top=float(d["top"]), second=float(d["second"]), last_uact=str(d["last_uact"]),
+                   p_status=str(d["p_status"]), h_status=str(d["h_status"]),
+                   requests_pending=bool(d.get("requests_pending", False)), turn=int(d.get("turn", 0)))
+
+
+def uact_type(user_act: str | None) -> str:
+    """The summary act type of a user act string: its most informative act, in the fixed vocabulary."""
+    if not user_act:
+        return "none"
+    try:
+        types = {_UACT_ALIASES.get(a.type, a.type) for a in acts.parse(user_act)}
+    except acts.ActParseError:
+        return "null"
+    for t in _UACT_PRIORITY:
+        if t in types:
+            return t
+    return "null"
+
+
+def _p_status(h: Any, domain: Domain) -> str:
+    if not has_constraint(h):
+        return "initial"
+    n = bin(matching_mask(h, domain)).count("1")
+    return "none" if n == 0 else "unique" if n == 1 else "group"
+
+
+def _offer_was_last(belief: Any) -> bool:
+    try:
+        return any(a.type == "inform" and a.value_of("name") for a in acts.parse(belief.last_system_act or ""))
+    except acts.ActParseError:
+        return False
+
+
+def _h_status(h: Any, belief: Any, domain: Domain, p_status: str, uact: str, pending: bool) -> str:
+    if p_status == "initial":
+        return "initial"
+    if p_status == "none":
+        return "notfound"
+    if not belief.offered or belief.offered == "none":
+        return "supported"
+    venue = venue_in_focus(belief, domain)
+    if not venue_matches(venue, h) or uact == "reqalts" or (uact == "negate" and _offer_was_last(belief)):
+        return "rejected"
+    if pending:
+        return "accepted"
+    if uact in ("thankyou", "bye") or belief.informed:
+        return "completed"
+    return "accepted" if uact == "affirm" else "offered"
+
+
+def summarise(belief: Any, domain: Domain) -> SummaryState:
+    """Map a HIS belief to its summary state (deterministic)."""
+    h1, h2 = top_two(belief)
+    uact = uact_type(h1.last_user_act if h1 is not None else "")
+    pending = bool(pending_requests(belief))
+    p_status = _p_status(h1, domain)
+    return SummaryState(
+        top=float(h1.prob) if h1 is not None else 1.0,
+        second=float(h2.prob) if h2 is not None else 0.0,
+        last_uact=uact, p_status=p_status,
+        h_status=_h_status(h1, belief, domain, p_status, uact, pending),
+        requests_pending=pending, turn=int(belief.turn),
+    )
