@@ -1,0 +1,327 @@
+"""KTD-Q and KTD-SARSA: Kalman temporal differences over a linear Q, in square-root form (paper §2.5, §2.13).
+
+θ ∈ ℝ^{A·k} follows a random walk and the reward is its noisy image through a sampled Bellman equation:
+
+    θ_t = θ_{t-1} + v_t,  v_t ~ N(0, η·P_{t-1});      r_t = g_t(θ_t) + n_t,  n_t ~ N(0, P_n)
+    KTD-Q:      g(θ) = Q_θ(s,a) − γ·max_{b allowed} Q_θ(s',b)       (Q_θ(s,a) on a terminal transition)
+    KTD-SARSA:  g(θ) = Q_θ(s,a) − γ·Q_θ(s',a')                       (linear: the exact Kalman filter)
+
+with Q_θ(s,·) = Θψ(s), Θ = θ.reshape(A, k), i.e. φ(s,a) = e_a ⊗ ψ(s).
+
+The covariance is kept as its lower Cholesky factor L (P = L Lᵀ) and never refactorised:
+- prediction P ← (1+η)P is L ← √(1+η)·L;
+- the 2p+1 sigma points are θ and θ ± c·L[:, j] (c = √(p+λ)), so their images need only Lᵀφ(s,a) and
+  Lᵀφ(s',b), and φ is block-sparse: each is ψᵀL[block], O(k·p);
+- the gain is K = L b / P_r for a vector b built from the images, and the correction P − P_r K Kᵀ =
+  L (I − w wᵀ) Lᵀ with w = b/√P_r is a rank-one downdate computed as L·M, M the closed-form Cholesky
+  factor of I − w wᵀ (Gill, Golub, Murray & Saunders 1974), O(p²) with cumulative sums.
+For KTD-SARSA (and for a terminal or one-action KTD-Q step) g is linear and the unscented transform is
+exact, so the step is the Kalman filter itself: b = Lᵀh, P_r = |b|² + P_n.
+
+With β ≥ 0 and κ ≥ 0 the scaled UT gives P_r(1 − |w|²) ≥ P_n > 0, so the downdate cannot lose definiteness
+in exact arithmetic; numerically, a step whose remaining fraction 1 − |w|² falls to ``jitter`` or below, or
+whose result is not finite, is refused: ``update`` returns False, logs a warning, and changes nothing.
+
+``KTDConfig`` fields (defaults and why in docs/learning.md):
+- gamma = 1.0: dialogues are episodic (30-turn cap, terminal transitions do not bootstrap), so the learner
+  optimises the reported return 20·success − turns itself, and a cumulative potential telescopes exactly;
+- prior_var = 10: P₀ = 10·I, a prior std of Q of about √(10·|ψ|²) ≈ 8 on returns in [−30, +20];
+- obs_noise = 1: P_n, the variance of a reward around the sampled Bellman equation;
+- eta = 0: process noise P_v = η·P (stationary); 1e-3–1e-2 to track a changing user;
+- alpha = 0.1, beta = 2, kappa = 0: scaled unscented transform (the reference KTD code's values);
+- jitter = 1e-12: smallest accepted 1 − |w|² in the downdate.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import struct
+from dataclasses import asdict, dataclass, fields
+from typing import Any, ClassVar
+
+import numpy as np
+
+log = logging.getLogger("dm_core.policy.ktd")
+
+_MAGIC = b"KTD\x01"
+
+
+@dataclass
+class KTDConfig:
+    """Hyper-parameters of a KTD learner (see the module docstring)."""
+
+    gamma: float = 1.0
+    prior_var: float = 10.0
+    obs_noise: float = 1.0
+    eta: float = 0.0
+    alpha: float = 0.1
+    beta: float = 2.0
+    kappa: float = 0.0
+    jitter: float = 1e-12
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            setattr(self, f.name, float(getattr(self, f.name)))
+        if not 0.0 <= self.gamma <= 1.0:
+            raise ValueError(f"gamma must be in [0, 1], got {self.gamma}")
+        if self.prior_var <= 0 or self.obs_noise <= 0:
+            raise ValueError("prior_var and obs_noise must be > 0")
+        if self.eta < 0 or self.alpha <= 0 or self.beta < 0 or self.kappa < 0 or self.jitter < 0:
+            raise ValueError("need eta >= 0, alpha > 0, beta >= 0, kappa >= 0, jitter >= 0")
+        if not all(np.isfinite(getattr(self, f.name)) for f in fields(self)):
+            raise ValueError("KTDConfig values must be finite")
+
+    def to_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any] | None) -> "KTDConfig":
+        d = dict(d or {})
+        unknown = set(d) - {f.name for f in fields(cls)}
+        if unknown:
+            raise ValueError(f"unknown KTD settings: {sorted(unknown)}")
+        return cls(**d)
+
+
+def chol_downdate(chol: np.ndarray, w: np.ndarray, rest: float) -> np.ndarray:
+    """Cholesky factor of L(I − w wᵀ)Lᵀ, given ``rest`` = 1 − |w|² (> 0), as L·M in O(p²).
+
+    M is lower-triangular with M_jj = √(t_j/t_{j−1}) and M_ij = −w_i w_j / √(t_{j−1} t_j) (i > j), where
+    t_j = 1 − Σ_{i≤j} w_i², computed from the end as ``rest`` + Σ_{i>j} w_i² to keep small t accurate.
+    """
+    w2 = w * w
+    t = rest + np.concatenate((np.cumsum(w2[::-1])[::-1][1:], [0.0]))
+    t_prev = t + w2
+    d = np.sqrt(t / t_prev)
+    e = w / np.sqrt(t * t_prev)
+    tail = np.cumsum((chol * w)[:, ::-1], axis=1)[:, ::-1]
+    out = chol * d
+    out[:, :-1] -= tail[:, 1:] * e[:-1]
+    return out
+
+
+class KalmanTD:
+    """Shared state and algebra of KTD-Q and KTD-SARSA: θ, the Cholesky factor L of P, and n_updates."""
+
+    kind: ClassVar[str] = ""
+    _kinds: ClassVar[dict[str, type["KalmanTD"]]] = {}
+
+    def __init_subclass__(cls, **kw: Any) -> None:
+        super().__init_subclass__(**kw)
+        if cls.kind:
+            KalmanTD._kinds[cls.kind] = cls
+
+    def __init__(self, n_actions: int, n_features: int, config: KTDConfig | None = None) -> None:
+        if n_actions < 1 or n_features < 1:
+            raise ValueError("n_actions and n_features must be >= 1")
+        self.n_actions = int(n_actions)
+        self.n_features = int(n_features)
+        self.config = config if config is not None else KTDConfig()
+        self.dim = self.n_actions * self.n_features
+        self.theta = np.zeros(self.dim)
+        self.chol = np.sqrt(self.config.prior_var) * np.eye(self.dim)
+        self.n_updates = 0
+
+    @property
+    def cov(self) -> np.ndarray:
+        """P = L Lᵀ (a fresh p×p array)."""
+        return self.chol @ self.chol.T
+
+    def _psi(self, psi: Any) -> np.ndarray:
+        x = np.asarray(psi, dtype=float)
+        if x.shape != (self.n_features,):
+            raise ValueError(f"features must have shape ({self.n_features},), got {x.shape}")
+        return x
+
+    def _action(self, a: Any) -> int:
+        i = int(a)
+        if not 0 <= i < self.n_actions:
+            raise ValueError(f"action {a} out of range [0, {self.n_actions})")
+        return i
+
+    def _block_image(self, chol: np.ndarray, psi: np.ndarray, a: int) -> np.ndarray:
+        """Lᵀφ(s,a) = L[block a]ᵀψ, using that L is lower-triangular (columns past the block are zero)."""
+        k = self.n_features
+        out = np.zeros(self.dim)
+        end = (a + 1) * k
+        out[:end] = psi @ chol[a * k:end, :end]
+        return out
+
+    def _images(self, chol: np.ndarray, psi: np.ndarray) -> np.ndarray:
+        """Lᵀφ(s,b) for every action b, as an (A, p) array."""
+        return psi @ chol.reshape(self.n_actions, self.n_features, self.dim)
+
+    def q_values(self, psi: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Posterior mean Θψ and variance φ(s,a)ᵀPφ(s,a) of Q(s,·) for every action."""
+        x = self._psi(psi)
+        u = self._images(self.chol, x)
+        return self.theta.reshape(self.n_actions, self.n_features) @ x, np.einsum("ap,ap->a", u, u)
+
+    def sample_q(self, psi: Any, rng: np.random.Generator) -> np.ndarray:
+        """Q(s,·) under one draw θ̃ = θ̂ + L z, z ~ N(0, I) (Thompson sampling)."""
+        x = self._psi(psi)
+        z = rng.standard_normal(self.dim)
+        return self.theta.reshape(self.n_actions, self.n_features) @ x + self._images(self.chol, x) @ z
+
+    def _predicted_chol(self) -> np.ndarray:
+        eta = self.config.eta
+        return self.chol * np.sqrt(1.0 + eta) if eta > 0 else self.chol
+
+    def _correct(self, chol: np.ndarray, reward: float, r_hat: float, p_r: float, b: np.ndarray,
+                 rest: float) -> bool:
+        """Apply θ += L b (r − r̂)/P_r and L ← chol(P − P_r K Kᵀ), or refuse; ``rest`` = P_r·(1 − |w|²)."""
+        with np.errstate(all="ignore"):
+            if not (np.isfinite(p_r) and p_r > 0 and np.isfinite(r_hat) and np.isfinite(rest)):
+                return self._refuse("innovation variance not finite and positive")
+            frac = rest / p_r
+            if not frac > self.config.jitter:
+                return self._refuse(f"downdate would lose positive-definiteness (1-|w|^2 = {frac:.3g})")
+            theta = self.theta + (chol @ b) * ((reward - r_hat) / p_r)
+            new_chol = chol_downdate(chol, b / np.sqrt(p_r), frac)
+            if not (np.isfinite(theta).all() and np.isfinite(new_chol).all()):
+                return self._refuse("non-finite result")
+        self.theta, self.chol = theta, new_chol
+        self.n_updates += 1
+        return True
+
+    def _refuse(self, why: str) -> bool:
+        log.warning("%s update %d refused: %s; state unchanged", self.kind, self.n_updates + 1, why)
+        return False
+
+    def _linear_step(self, chol: np.ndarray, reward: float, r_hat: float, b: np.ndarray) -> bool:
+        p_n = self.config.obs_noise
+        return self._correct(chol, reward, r_hat, float(b @ b) + p_n, b, p_n)
+
+    def update(self, psi: Any, action: int, reward: float, psi_next: Any = None, mask_next: Any = None,
+               terminal: bool = False, next_action: int | None = None) -> bool:
+        raise NotImplementedError
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-safe state; ``from_dict`` restores it bit for bit."""
+        rows, cols = np.tril_indices(self.dim)
+        return {"kind": self.kind, "n_actions": self.n_actions, "n_features": self.n_features,
+                "config": self.config.to_dict(), "n_updates": self.n_updates,
+                "theta": self.theta.tolist(), "chol": self.chol[rows, cols].tolist()}
+
+    @classmethod
+    def _build(cls, head: dict[str, Any], theta: np.ndarray, tril: np.ndarray) -> "KalmanTD":
+        target = KalmanTD._kinds.get(head.get("kind", ""))
+        if target is None:
+            raise ValueError(f"unknown learner kind {head.get('kind')!r}")
+        if cls is not KalmanTD and target is not cls:
+            raise ValueError(f"expected a {cls.kind} state, got {head['kind']!r}")
+        obj = target(int(head["n_actions"]), int(head["n_features"]), KTDConfig.from_dict(head["config"]))
+        p = obj.dim
+        if theta.shape != (p,) or tril.shape != (p * (p + 1) // 2,):
+            raise ValueError("learner state has the wrong size")
+        chol = np.zeros((p, p))
+        chol[np.tril_indices(p)] = tril
+        obj.theta, obj.chol, obj.n_updates = theta, chol, int(head["n_updates"])
+        return obj
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "KalmanTD":
+        """Rebuild a learner from ``to_dict`` (on ``KalmanTD``, whichever kind it names)."""
+        return cls._build(d, np.asarray(d["theta"], dtype=float), np.asarray(d["chol"], dtype=float))
+
+    def to_bytes(self) -> bytes:
+        """Compact binary state: magic, a JSON header, then float64 θ and the lower triangle of L."""
+        head = json.dumps({"kind": self.kind, "n_actions": self.n_actions, "n_features": self.n_features,
+                           "config": self.config.to_dict(), "n_updates": self.n_updates}).encode()
+        tril = self.chol[np.tril_indices(self.dim)]
+        return b"".join((_MAGIC, struct.pack("<I", len(head)), head,
+                         self.theta.astype("<f8").tobytes(), tril.astype("<f8").tobytes()))
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> "KalmanTD":
+        """Rebuild a learner from ``to_bytes``."""
+        if data[:4] != _MAGIC:
+            raise ValueError("not a KTD state")
+        (n,) = struct.unpack("<I", data[4:8])
+        head = json.loads(data[8:8 + n].decode())
+        body = np.frombuffer(data, dtype="<f8", offset=8 + n).astype(float)
+        p = int(head["n_actions"]) * int(head["n_features"])
+        return cls._build(head, body[:p].copy(), body[p:].copy())
+
+
+def learner_from_dict(d: dict[str, Any]) -> KalmanTD:
+    """A KTD-Q or KTD-SARSA learner from its dict, by ``kind``."""
+    return KalmanTD.from_dict(d)
+
+
+class KTDQ(KalmanTD):
+    """Off-policy KTD-Q: the Bellman optimality equation through the scaled unscented transform."""
+
+    kind = "ktdq"
+
+    def update(self, psi: Any, action: int, reward: float, psi_next: Any = None, mask_next: Any = None,
+               terminal: bool = False, next_action: int | None = None) -> bool:
+        """One transition (``next_action`` is ignored); False if refused, leaving the state as it was."""
+        x, a = self._psi(psi), self._action(action)
+        bootstrap = not terminal and psi_next is not None
+        xn = self._psi(psi_next) if bootstrap else None
+        allowed = np.arange(self.n_actions)
+        if bootstrap and mask_next is not None:
+            m = np.asarray(mask_next, dtype=bool)
+            if m.shape != (self.n_actions,) or not m.any():
+                raise ValueError("mask_next must have n_actions entries, at least one True")
+            allowed = np.flatnonzero(m)
+        if not (np.isfinite(reward) and np.isfinite(x).all() and (xn is None or np.isfinite(xn).all())):
+            return self._refuse("non-finite reward or features")
+        cfg = self.config
+        chol = self._predicted_chol()
+        theta = self.theta.reshape(self.n_actions, self.n_features)
+        u = self._block_image(chol, x, a)
+        q_sa = float(theta[a] @ x)
+        if xn is None:
+            return self._linear_step(chol, reward, q_sa, u)
+        g = cfg.gamma
+        if len(allowed) == 1:
+            b = int(allowed[0])
+            return self._linear_step(chol, reward, q_sa - g * float(theta[b] @ xn), u - g * self._block_image(chol, xn, b))
+        with np.errstate(all="ignore"):
+            v = self._images(chol, xn)[allowed]
+            q_next = theta[allowed] @ xn
+            p = self.dim
+            lam = cfg.alpha ** 2 * (p + cfg.kappa) - p
+            c = np.sqrt(p + lam)
+            wm0 = lam / (p + lam)
+            wc0 = wm0 + 1.0 - cfg.alpha ** 2 + cfg.beta
+            wi = 0.5 / (p + lam)
+            r0 = q_sa - g * q_next.max()
+            rp = q_sa + c * u - g * (q_next[:, None] + c * v).max(axis=0)
+            rm = q_sa - c * u - g * (q_next[:, None] - c * v).max(axis=0)
+            r_hat = wm0 * r0 + wi * (rp.sum() + rm.sum())
+            ep, em, e0 = rp - r_hat, rm - r_hat, r0 - r_hat
+            p_r = wc0 * e0 ** 2 + wi * (ep @ ep + em @ em) + cfg.obs_noise
+            rest = wc0 * e0 ** 2 + 0.5 * wi * float((ep + em) @ (ep + em)) + cfg.obs_noise
+            b = (c * wi) * (rp - rm)
+        return self._correct(chol, float(reward), float(r_hat), float(p_r), b, float(rest))
+
+
+class KTDSARSA(KalmanTD):
+    """On-policy KTD-SARSA: the evaluation equation is linear in θ, so this is the exact Kalman filter."""
+
+    kind = "ktdsarsa"
+
+    def update(self, psi: Any, action: int, reward: float, psi_next: Any = None, mask_next: Any = None,
+               terminal: bool = False, next_action: int | None = None) -> bool:
+        """One transition; ``next_action`` a' is required unless terminal. False if refused."""
+        x, a = self._psi(psi), self._action(action)
+        bootstrap = not terminal and psi_next is not None
+        if bootstrap and next_action is None:
+            raise ValueError("KTD-SARSA needs next_action on a non-terminal transition")
+        xn = self._psi(psi_next) if bootstrap else None
+        an = self._action(next_action) if bootstrap else 0
+        if not (np.isfinite(reward) and np.isfinite(x).all() and (xn is None or np.isfinite(xn).all())):
+            return self._refuse("non-finite reward or features")
+        chol = self._predicted_chol()
+        theta = self.theta.reshape(self.n_actions, self.n_features)
+        b = self._block_image(chol, x, a)
+        r_hat = float(theta[a] @ x)
+        if xn is not None:
+            g = self.config.gamma
+            b = b - g * self._block_image(chol, xn, an)
+            r_hat -= g * float(theta[an] @ xn)
+        return self._linear_step(chol, float(reward), r_hat, b)
