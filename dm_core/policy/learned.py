@@ -1,0 +1,102 @@
+"""The learned policy: a KTD learner over the summary feature map, with an exploration rule (paper §2.5–2.7).
+
+An optional ``advisor`` (an object with ``advice(psi) -> array[A]``, e.g. the state–action shaper of
+``dm_core.shaping``) is added to Q before selection: with look-ahead advice the learner estimates Q* − Φ,
+so acting on Q + Φ is what keeps the policy invariant (Wiewiora et al. 2003). The advisor is not part of
+``to_dict``; whoever owns the shaper restores and reattaches it.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from dm_core.domain import Domain
+from dm_core.policy.base import Decision, Policy, Transition, check_mask
+from dm_core.policy.exploration import Exploration, Greedy, argmax_allowed, make_exploration
+from dm_core.policy.ktd import KTDQ, KTDSARSA, KalmanTD, KTDConfig, learner_from_dict
+from dm_core.summary import FeatureMap, SummaryState
+
+DEFAULT_EXPLORATION = {"kind": "bonus", "beta": 10.0, "beta0": 1.0}
+_LEARNERS = {"ktdq": KTDQ, "ktdsarsa": KTDSARSA}
+
+
+class LearnedPolicy(Policy):
+    """Chooses on the learner's Q (mean, σ) through ``exploration``; ``update`` feeds the learner unless frozen."""
+
+    def __init__(self, domain: Domain, feature_map: FeatureMap, learner: KalmanTD, exploration: Exploration,
+                 frozen: bool = False, advisor: Any = None) -> None:
+        if (learner.n_actions, learner.n_features) != (feature_map.n_actions, feature_map.n_features):
+            raise ValueError("learner and feature map disagree on the number of actions or features")
+        self.domain = domain
+        self.feature_map = feature_map
+        self.learner = learner
+        self.exploration = exploration
+        self.frozen = bool(frozen)
+        self.advisor = advisor
+
+    @property
+    def name(self) -> str:
+        return f"{self.learner.kind}+{self.exploration.kind}"
+
+    @property
+    def version(self) -> int:
+        return self.learner.n_updates
+
+    def choose(self, state: SummaryState, mask: np.ndarray, rng: np.random.Generator,
+               explore: bool = True) -> Decision:
+        m = check_mask(mask)
+        psi = self.feature_map.features(state)
+        mean, var = self.learner.q_values(psi)
+        adv = np.zeros_like(mean) if self.advisor is None else np.asarray(self.advisor.advice(psi), float)
+        value = mean + adv
+
+        def sample(g: np.random.Generator) -> np.ndarray:
+            return self.learner.sample_q(psi, g) + adv
+
+        rule = self.exploration if explore else Greedy()
+        idx, scores = rule.choose(value, var, m, rng, sample)
+        greedy = np.where(m, value, -np.inf)
+        explored = bool(greedy[idx] < greedy.max() - 1e-12 * max(1.0, abs(greedy.max())))
+        sigma = np.sqrt(np.maximum(var, 0.0))
+        candidates = [{"action": a, "q": float(value[i]), "sigma": float(sigma[i]),
+                       "score": float(scores[i]) if m[i] else None, "allowed": bool(m[i])}
+                      for i, a in enumerate(self.feature_map.actions)]
+        return Decision(self.feature_map.actions[idx], idx, candidates, explored=explored)
+
+    def greedy_index(self, state: SummaryState, mask: np.ndarray, rng: np.random.Generator) -> int:
+        """The greedy allowed action on Q (+ advice), ties broken by ``rng``."""
+        psi = self.feature_map.features(state)
+        mean, _ = self.learner.q_values(psi)
+        if self.advisor is not None:
+            mean = mean + np.asarray(self.advisor.advice(psi), float)
+        return argmax_allowed(mean, check_mask(mask), rng)
+
+    def update(self, t: Transition) -> bool:
+        """Pass the transition to the learner; False when frozen or refused."""
+        if self.frozen:
+            return False
+        return self.learner.update(t.features, t.action, t.reward, t.next_features, t.next_mask, t.terminal,
+                                   next_action=t.next_action)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"kind": "learned", "learner": self.learner.to_dict(), "exploration": self.exploration.to_dict(),
+                "features": self.feature_map.to_dict(), "frozen": self.frozen}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], domain: Domain) -> "LearnedPolicy":
+        return cls(domain, FeatureMap.from_dict(d.get("features", {})), learner_from_dict(d["learner"]),
+                   make_exploration(d.get("exploration")), frozen=bool(d.get("frozen", False)))
+
+
+def make_learned_policy(domain: Domain, learner: str = "ktdq", exploration: dict[str, Any] | None = None,
+                        ktd: dict[str, Any] | KTDConfig | None = None, frozen: bool = False) -> LearnedPolicy:
+    """A fresh learner (θ = 0, P = prior_var·I) on the default summary feature map."""
+    cls = _LEARNERS.get(learner)
+    if cls is None:
+        raise ValueError(f"unknown learner {learner!r} (expected one of {sorted(_LEARNERS)})")
+    config = ktd if isinstance(ktd, KTDConfig) else KTDConfig.from_dict(ktd)
+    fm = FeatureMap()
+    return LearnedPolicy(domain, fm, cls(fm.n_actions, fm.n_features, config),
+                         make_exploration(exploration or DEFAULT_EXPLORATION), frozen=frozen)
