@@ -1,0 +1,364 @@
+"""The agenda-based simulated user (Schatzmann et al. 2007): a goal plus a stack of pending user acts.
+
+Each system act pushes the user's responses onto the agenda; the user then pops 1–3 acts (profile
+``acts_per_turn``) and says them as one turn (informs merged into one act). The user hangs up (bye, a
+failure) once the system has wasted more turns than the profile's ``patience``: a repeated act or a
+request to repeat while the user was understood, null, a second hello, asking again for a grounded slot,
+or offering a venue already rejected.
+
+Appraisals: ``respond(act)`` also computes the cues of that act against the user's state just before it;
+call ``appraise(act)`` afterwards (same act) for the noisy polarized rating.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from dm_core.acts import Act, ActParseError, Item, format as format_acts, parse
+from dm_core.domain import DONTCARE, Domain, VenueDB
+from dm_core.simulation.appraisal import (
+    AppraisalConfig, CueContext, add_noise, cue_redundant_request, detect, load_cues, polarize, psi,
+)
+from dm_core.simulation.goal import NONE_VENUE, Goal, GoalConfig, norm, sample_goal, task_success, venue_named
+from dm_core.simulation.profiles import UserProfile, get_profile
+
+_TELLING = ("inform", "negate", "reqalts")
+
+
+@dataclass
+class UserConfig:
+    """Goal sampling, appraisal noise, and an optional hard cap on system turns (``max_turns``)."""
+
+    goal: GoalConfig = field(default_factory=GoalConfig)
+    appraisal: AppraisalConfig = field(default_factory=AppraisalConfig)
+    max_turns: int | None = None
+
+
+def _merge(acts: Sequence[Act]) -> list[Act]:
+    """One inform act for the turn (first value per slot wins), no slot both negated and informed, no duplicates."""
+    out: list[Act] = []
+    at = None
+    for a in acts:
+        if a.type == "inform" and at is not None:
+            have = set(out[at].slots())
+            out[at] = Act("inform", out[at].items + tuple(i for i in a.items if i.slot not in have))
+        elif a.type == "inform":
+            at = len(out)
+            out.append(a)
+        elif a not in out:
+            out.append(a)
+    if at is not None:
+        said = {s for a in out if a.type in ("negate", "reqalts") for s in a.slots()}
+        items = tuple(i for i in out[at].items if i.slot not in said)
+        out[at] = Act("inform", items)
+        if not items:
+            del out[at]
+    return out
+
+
+class AgendaUser:
+    """A simulated user with state (agenda, goal); ``reset`` then ``respond`` to each system act."""
+
+    def __init__(self, domain: Domain, profile: "str | UserProfile" = "average", rng: np.random.Generator | None = None,
+                 config: UserConfig | None = None) -> None:
+        if rng is None:
+            raise TypeError("AgendaUser needs an injected numpy Generator (rng)")
+        self.domain = domain
+        self.profile = get_profile(profile)
+        self.config = config or UserConfig()
+        self._rng_goal, self._rng_act, self._rng_app = rng.spawn(3)
+        self.cues = load_cues(self.config.appraisal.cue_file)
+        self.goal: Goal | None = None
+        self.finished = True
+
+    def set_profile(self, profile: "str | UserProfile") -> None:
+        """Switch the user's profile (patience, verbosity, appraisal weights), also in mid-run."""
+        self.profile = get_profile(profile)
+
+    def reset(self, goal: "Goal | Mapping[str, Any] | None" = None) -> Goal:
+        """Start a new dialogue with ``goal`` (sampled when None)."""
+        if goal is None:
+            goal = sample_goal(self.domain, self._rng_goal, self.config.goal)
+        elif isinstance(goal, Mapping):
+            goal = Goal.from_dict(goal)
+        self.goal = goal
+        self.constraints = dict(goal.constraints)
+        self.step = 0
+        self.focus: str | None = None
+        self.rejected: set[str] = set()
+        self.answered: dict[str, str] = {}
+        self.told: set[str] = set()
+        self.grounded: set[str] = set()
+        self.turn = 0
+        self.useless = 0
+        self.finished = False
+        self.gave_up = False
+        self.heard_correctly = True
+        self.last_act: str | None = None
+        self.last_system_act: str | None = None
+        self.system_acts: list[str] = []
+        self.last_cues: dict[str, float] = {}
+        self.last_psi = 0.0
+        self._cue_act: str | None = None
+        self.agenda = self._initial_agenda()
+        return goal
+
+    def _initial_agenda(self) -> list[Act]:
+        agenda = [Act("bye")]
+        agenda += [Act.make("request", r) for r in reversed(self.goal.requests)]
+        ent = self.domain.entity_slot
+        concrete = [(s, v) for s, v in self.constraints.items() if s != ent and v != DONTCARE]
+        agenda += [Act("inform", (Item(*concrete[i]),)) for i in self._rng_act.permutation(len(concrete))]
+        if ent and ent in self.constraints:
+            agenda.append(Act("inform", (Item(ent, self.constraints[ent]),)))
+        return agenda
+
+    # -- state ---------------------------------------------------------------------------------------------------
+
+    def true_value(self, slot: str) -> str:
+        return self.constraints.get(slot, DONTCARE)
+
+    def pending(self) -> list[str]:
+        """Requested slots not yet given for the venue in focus."""
+        return [r for r in self.goal.requests if r != "name" and r not in self.answered]
+
+    def done(self) -> bool:
+        """A venue meeting the current constraints is in focus and every request is answered."""
+        venue = venue_named(self.domain, self.focus) if self.focus else None
+        return venue is not None and VenueDB.matches(venue, self.constraints) and not self.pending()
+
+    def success(self) -> bool:
+        """Objective task success of the dialogue so far (``task_success`` on the system acts seen)."""
+        return task_success(self.goal, self.domain, self.system_acts)
+
+    def note_recognition(self, correct: bool) -> None:
+        """Tell the user whether its last act was understood (the top hypothesis was right)."""
+        self.heard_correctly = bool(correct)
+
+    def context(self) -> CueContext:
+        return CueContext(
+            domain=self.domain, constraints=dict(self.constraints), requests=tuple(self.goal.requests),
+            answered=dict(self.answered), told=frozenset(self.told), grounded=frozenset(self.grounded),
+            focus=self.focus, rejected=frozenset(self.rejected), done=self.done(),
+            heard_correctly=self.heard_correctly, last_system_act=self.last_system_act, turn=self.turn,
+            long_after=self.profile.long_dialogue_after)
+
+    def state(self) -> dict[str, Any]:
+        """A JSON-safe snapshot for logs and debugging."""
+        return {"goal": self.goal.to_dict() if self.goal else None, "constraints": dict(self.constraints),
+                "agenda": [str(a) for a in reversed(self.agenda)], "focus": self.focus,
+                "answered": dict(self.answered), "rejected": sorted(self.rejected), "turn": self.turn,
+                "useless": self.useless, "finished": self.finished, "gave_up": self.gave_up,
+                "profile": self.profile.name}
+
+    # -- one turn ------------------------------------------------------------------------------------------------
+
+    def respond(self, system_act: str) -> str:
+        """The user's true act string (canonical, acts joined by ``|``) in answer to ``system_act``."""
+        if self.goal is None:
+            raise RuntimeError("call reset() before respond()")
+        if self.finished:
+            return "bye()"
+        try:
+            acts = parse(system_act)
+        except ActParseError:
+            acts = (Act("null"),)
+        text = format_acts(acts)
+        self.turn += 1
+        ctx = self.context()
+        self.last_cues = detect(acts, text, ctx, self.cues)
+        self._cue_act = text
+        if self._useless(acts, text, ctx):
+            self.useless += 1
+        self.system_acts.append(text)
+        self._observe_grounding(acts)
+        cap = self.config.max_turns
+        types = {a.type for a in acts}
+        if self.useless > self.profile.patience or (cap is not None and self.turn > cap):
+            self.gave_up = self.finished = True
+            out = "bye()"
+        elif "bye" in types:
+            self.finished = True
+            out = "bye()"
+        elif types == {"repeat"} and self.last_act is not None:
+            out = self.last_act
+        else:
+            for a in acts:
+                self._handle(a)
+            out = self._pop()
+        self.last_system_act = text
+        self.last_act = out
+        return out
+
+    def appraise(self, system_act: str) -> int:
+        """The rating (+1/−1/0, after noise and coverage) of ``system_act``; call it after ``respond(system_act)``."""
+        try:
+            acts = parse(system_act)
+        except ActParseError:
+            acts = (Act("null"),)
+        text = format_acts(acts)
+        values = self.last_cues if text == self._cue_act else detect(acts, text, self.context(), self.cues)
+        self.last_psi = psi(values, self.cues, self.profile.cue_weights, self.config.appraisal.cues)
+        return add_noise(polarize(self.last_psi), self.config.appraisal, self._rng_app)
+
+    def _useless(self, acts: Sequence[Act], text: str, ctx: CueContext) -> bool:
+        if text == ctx.last_system_act and ctx.heard_correctly:
+            return True
+        for a in acts:
+            if a.type == "null" or (a.type == "repeat" and ctx.heard_correctly) or (a.type == "hello" and self.turn > 1):
+                return True
+            name = a.value_of("name") if a.type == "inform" else None
+            if name is not None and norm(name) in self.rejected:
+                return True
+        return bool(cue_redundant_request(acts, text, ctx))
+
+    def _observe_grounding(self, acts: Sequence[Act]) -> None:
+        for a in acts:
+            if a.type in ("confirm", "confreq", "inform"):
+                for s, v in a.pairs():
+                    if s in self.domain.informable:
+                        (self.grounded.add if norm(v) == self.true_value(s) else self.grounded.discard)(s)
+
+    # -- agenda updates ------------------------------------------------------------------------------------------
+
+    def _push(self, act: Act) -> None:
+        self.agenda.append(act)
+
+    def _remove(self, pred: Callable[[Act], bool]) -> None:
+        self.agenda = [b for b in self.agenda if b.type == "bye" or not pred(b)]
+
+    def _wrong(self, pairs: Sequence[tuple[str, str]]) -> list[Item]:
+        return [Item(s, self.true_value(s)) for s, v in pairs if s in self.domain.informable and norm(v) != self.true_value(s)]
+
+    def _handle(self, a: Act) -> None:
+        if a.type == "request":
+            self._answer(a.bare_slots())
+        elif a.type == "confirm":
+            wrong = self._wrong(a.pairs())
+            self._push(Act("negate", tuple(wrong)) if wrong else Act("affirm"))
+        elif a.type == "confreq":
+            self._answer(a.bare_slots())
+            wrong = self._wrong(a.pairs())
+            if wrong:
+                self._push(Act("negate", tuple(wrong)))
+        elif a.type == "select":
+            self._answer(tuple(dict.fromkeys(s for s, _ in a.pairs())))
+        elif a.type == "inform":
+            self._handle_inform(a)
+        elif a.type == "reqmore" and self.done():
+            self.agenda = [Act("bye")]
+
+    def _answer(self, slots: Sequence[str]) -> None:
+        for s in reversed(slots):
+            if s in self.domain.informable:
+                self._remove(lambda b, s=s: b.type == "inform" and s in b.slots())
+                self._push(Act("inform", (Item(s, self.true_value(s)),)))
+
+    def _handle_inform(self, a: Act) -> None:
+        name = a.value_of("name")
+        if name is None:
+            if self.focus is not None:
+                self._take_attributes(a, venue_named(self.domain, self.focus))
+            return
+        name = norm(name)
+        if name == NONE_VENUE:
+            self._no_match(a)
+            return
+        venue = venue_named(self.domain, name)
+        if venue is None or not VenueDB.matches(venue, self.constraints):
+            self._reject(a, name, venue)
+            return
+        if name != self.focus:
+            self.focus, self.answered = name, {}
+        self._remove(lambda b: b.type == "inform")
+        self._take_attributes(a, venue)
+
+    def _take_attributes(self, a: Act, venue: Mapping[str, str] | None) -> None:
+        if venue is None:
+            return
+        for s, v in a.pairs():
+            if s in self.goal.requests and s != "name":
+                if s not in venue or norm(v) == norm(venue[s]):
+                    self.answered[s] = norm(v)
+                else:
+                    self.answered.pop(s, None)
+        if not VenueDB.matches(venue, self.constraints):
+            return
+        pending = self.pending()
+        self._remove(lambda b: b.type == "request")
+        if not pending:
+            self.agenda = [Act("bye"), Act("thankyou")]
+            return
+        for s in reversed(pending):
+            self._push(Act.make("request", s))
+
+    def _reject(self, a: Act, name: str, venue: Mapping[str, str] | None) -> None:
+        self.rejected.add(name)
+        if self.focus == name:
+            self.focus, self.answered = None, {}
+        self._remove(lambda b: b.type == "thankyou")
+        if venue is None:
+            self._push(Act("reqalts"))
+            return
+        violated = [s for s, v in self.constraints.items() if v != DONTCARE and venue.get(s) != v]
+        claimed = {s for s, _ in a.pairs()}
+        self._remove(lambda b: b.type in _TELLING and bool(set(b.slots()) & set(violated)))
+        kind = "negate" if claimed & set(violated) else "reqalts"
+        self._push(Act(kind, tuple(Item(s, self.constraints[s]) for s in violated)))
+
+    def _no_match(self, a: Act) -> None:
+        wrong = self._wrong([(s, v) for s, v in a.pairs() if s != "name"])
+        if wrong:
+            self._push(Act("negate", tuple(wrong)))
+        elif self.step < len(self.goal.alternatives):
+            relax = self.goal.alternatives[self.step]
+            self.step += 1
+            self.constraints.update(relax)
+            self.told.difference_update(relax)
+            self.grounded.difference_update(relax)
+            self.focus, self.answered = None, {}
+            self._remove(lambda b: b.type in _TELLING and bool(set(b.slots()) & set(relax)))
+            self._push(Act("inform", tuple(Item(s, v) for s, v in relax.items())))
+        else:
+            self.gave_up = True
+            self.agenda = [Act("bye")]
+
+    def _refill(self) -> None:
+        """Nothing left but bye and the goal is not met: ask again for the requests, or restate the constraints."""
+        venue = venue_named(self.domain, self.focus) if self.focus else None
+        if venue is not None and VenueDB.matches(venue, self.constraints) and self.pending():
+            for s in reversed(self.pending()):
+                self._push(Act.make("request", s))
+            return
+        items = [Item(s, v) for s, v in self.constraints.items() if v != DONTCARE] or \
+            [Item(s, v) for s, v in self.constraints.items()]
+        self._push(Act("inform", tuple(items)))
+
+    def _pop(self) -> str:
+        weights = self.profile.acts_per_turn
+        n = 1 + int(self._rng_act.choice(len(weights), p=weights))
+        out: list[Act] = []
+        refills = 0
+        while len(out) < n and self.agenda:
+            top = self.agenda[-1]
+            if top.type == "bye" and not (self.done() or self.gave_up):
+                if out or refills:
+                    break
+                self._refill()
+                refills += 1
+                continue
+            self.agenda.pop()
+            out.append(top)
+            if top.type == "bye":
+                break
+            self._remove(lambda b: b.type == top.type and b.slots() == top.slots())
+        acts = _merge(out) or [Act("null")]
+        for a in acts:
+            if a.type in _TELLING:
+                self.told.update(s for s, _ in a.pairs())
+            if a.type == "bye":
+                self.finished = True
+        return format_acts(acts)

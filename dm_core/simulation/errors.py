@@ -1,0 +1,111 @@
+"""The simulated ASR/SLU channel: a CUED-style error model that turns the true user act into a scored N-best list.
+
+Each of the N entries is the true act with probability 1 − e or a confusion (act type 0.2, slot 0.3,
+value 0.5; values drawn from the ontology). Each entry gets a confidence drawn from a Beta distribution
+that depends on whether it is right (``correct_beta``, mean ≈ 0.71, versus ``confused_beta``, mean ≈ 0.29),
+so scores carry information; a hypothesis scores the sum of its entries' confidences divided by N, so the
+list sums to at most 1 (the rest is "none of these"). Best first. e = 0 is a perfect channel:
+``[(true act, 1.0)]``. With N = 1 the top hypothesis is wrong with probability e; with N > 1 less often,
+since the true act tends to recur and add up.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from dm_core.acts import Act, ActParseError, Item, canonical, format as format_acts, parse
+from dm_core.domain import DONTCARE, Domain
+
+VALUED_TYPES = ("inform", "negate", "deny", "confirm", "reqalts")
+PLAIN_TYPES = ("affirm", "negate", "reqalts", "repeat", "thankyou", "null")
+
+
+class ErrorModel:
+    """Corrupts true user acts into N-best lists of ``(act string, score)``."""
+
+    def __init__(self, domain: Domain, error_rate: float, nbest_size: int, rng: np.random.Generator,
+                 confusion: Sequence[float] = (0.2, 0.3, 0.5), correct_beta: tuple[float, float] = (5.0, 2.0),
+                 confused_beta: tuple[float, float] = (2.0, 5.0)) -> None:
+        if not 0.0 <= error_rate <= 1.0:
+            raise ValueError("error_rate must be in [0, 1]")
+        if nbest_size < 1:
+            raise ValueError("nbest_size must be >= 1")
+        self.domain = domain
+        self.error_rate = float(error_rate)
+        self.nbest_size = int(nbest_size)
+        self.rng = rng
+        p = np.asarray(confusion, dtype=float)
+        self.confusion = p / p.sum()
+        self.correct_beta = correct_beta
+        self.confused_beta = confused_beta
+        self._slots = tuple(s for s in domain.informable if domain.values(s))
+        self._requestable = tuple(s for s in domain.requestable if s != "name")
+
+    def corrupt(self, user_act: str) -> list[tuple[str, float]]:
+        """The N-best list for one true user act string, best first."""
+        true = canonical(user_act)
+        if self.error_rate <= 0.0:
+            return [(true, 1.0)]
+        scores: dict[str, float] = {}
+        for _ in range(self.nbest_size):
+            if self.rng.random() < self.error_rate:
+                hyp, conf = self.confuse(true), self.rng.beta(*self.confused_beta)
+            else:
+                hyp, conf = true, self.rng.beta(*self.correct_beta)
+            scores[hyp] = scores.get(hyp, 0.0) + max(float(conf), 1e-6) / self.nbest_size
+        return sorted(scores.items(), key=lambda kv: -kv[1])
+
+    def confuse(self, user_act: str) -> str:
+        """One confusion of an act string: one of its acts gets its type, a slot or a value changed."""
+        try:
+            acts = list(parse(user_act))
+        except ActParseError:
+            return "null()"
+        for _ in range(10):
+            i = int(self.rng.integers(len(acts)))
+            out = format_acts(acts[:i] + [self._confuse_act(acts[i])] + acts[i + 1:])
+            if out != user_act:
+                return out
+        return "null()" if user_act != "null()" else "repeat()"
+
+    def _choice(self, options: Sequence[str], avoid: object = None) -> str | None:
+        opts = [o for o in options if o != avoid]
+        return opts[int(self.rng.integers(len(opts)))] if opts else None
+
+    def _confuse_act(self, act: Act) -> Act:
+        kind = int(self.rng.choice(3, p=self.confusion))
+        valued = [i for i in act.items if i.value is not None and i.slot in self.domain.informable]
+        if kind == 2 and valued:
+            return self._confuse_value(act, valued)
+        if kind >= 1 and act.items:
+            confused = self._confuse_slot(act)
+            if confused is not None:
+                return confused
+        return self._confuse_type(act)
+
+    def _confuse_type(self, act: Act) -> Act:
+        if act.pairs():
+            return Act(self._choice(VALUED_TYPES, act.type), act.items)
+        return Act(self._choice(PLAIN_TYPES, act.type))
+
+    def _confuse_value(self, act: Act, valued: Sequence[Item]) -> Act:
+        item = valued[int(self.rng.integers(len(valued)))]
+        value = self._choice(self.domain.values(item.slot) + (DONTCARE,), item.value)
+        if value is None:
+            return self._confuse_type(act)
+        return Act(act.type, tuple(Item(i.slot, value) if i is item else i for i in act.items))
+
+    def _confuse_slot(self, act: Act) -> Act | None:
+        item = act.items[int(self.rng.integers(len(act.items)))]
+        used = set(act.slots())
+        if item.value is None:
+            slot = self._choice([s for s in self._requestable if s not in used])
+            new = None if slot is None else Item(slot)
+        else:
+            slot = self._choice([s for s in self._slots if s not in used])
+            new = None if slot is None else Item(slot, self._choice(self.domain.values(slot)))
+        if new is None:
+            return None
+        return Act(act.type, tuple(new if i is item else i for i in act.items))
