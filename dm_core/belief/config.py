@@ -1,0 +1,61 @@
+"""Configuration of the HIS belief tracker.
+
+Fields and defaults:
+
+- ``max_partitions`` (48): partitions kept after each update; the least probable are recombined.
+- ``max_histories`` (3): grounding histories kept per partition; the rest are merged into the best one.
+- ``inconsistency`` (0.02): M(u, p, a_m) for a user act that contradicts the partition or the last system act.
+- ``dontcare_prior`` (0.1): prior mass of ``dontcare`` in every slot.
+- ``prior`` ("database"): per-slot value prior, from the database's value frequencies plus ``smoothing``
+  pseudo-counts ("database"), or the same for every value ("uniform").
+- ``smoothing`` (1.0): pseudo-count added to every value's count in the database prior.
+- ``act_types`` (None): path of a JSON act-type table P(type(u) | type(a_m)); None is the packaged one.
+- ``split_on_offer`` (False): an offer ``inform(name=X, ...)`` always splits on the values the act lists
+  and tells "X meets the goal" from "does not" by X's database attributes against each partition's fixed
+  and excluded values (a slot the partition leaves open agrees). True also splits on every other attribute
+  of X; that makes "open but not X's value" the top partition after every offer, so it is off by default.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+
+@dataclass
+class BeliefConfig:
+    """Knobs of the HIS tracker (see the module docstring for each)."""
+
+    max_partitions: int = 48
+    max_histories: int = 3
+    inconsistency: float = 0.02
+    dontcare_prior: float = 0.1
+    prior: str = "database"
+    smoothing: float = 1.0
+    act_types: str | None = None
+    split_on_offer: bool = False
+
+    def __post_init__(self) -> None:
+        if self.max_partitions < 2:
+            raise ValueError("max_partitions must be at least 2")
+        if self.max_histories < 1:
+            raise ValueError("max_histories must be at least 1")
+        if not 0.0 < self.inconsistency <= 1.0:
+            raise ValueError("inconsistency must be in (0, 1]")
+        if not 0.0 < self.dontcare_prior < 1.0:
+            raise ValueError("dontcare_prior must be in (0, 1)")
+        if self.prior not in ("database", "uniform"):
+            raise ValueError("prior must be 'database' or 'uniform'")
+        if self.smoothing <= 0:
+            raise ValueError("smoothing must be positive")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any] | None) -> "BeliefConfig":
+        known = {f.name for f in fields(cls)}
+        unknown = set(d or {}) - known
+        if unknown:
+            raise ValueError(f"unknown belief config fields: {sorted(unknown)}")
+        return cls(**(d or {}))

@@ -1,0 +1,350 @@
+"""The Hidden Information State: a belief over (user-goal partition, last user act, grounding history).
+
+One turn: the system act splits the partitions on the values it mentions (``observe_system_act``); the
+user-act N-best splits them on the values it mentions; then every hypothesis h = (p, d) and user act u
+gives b'(p, u, d') proportional to conf(u) P(type(u) | type(a_m)) M(u, p, a_m) b(p, d), with d' the
+deterministic grounding update. Hypotheses with the same partition and history are merged, a partition
+keeps its few best histories, and the least probable partitions are recombined into their siblings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from dm_core.belief import grounding
+from dm_core.belief.acts_info import NO_VENUE, SystemActInfo, UserActInfo, read_system_act, read_user_act
+from dm_core.belief.config import BeliefConfig
+from dm_core.belief.partitions import OPEN, PartitionSet, SlotSpace
+from dm_core.belief.usermodel import ActTypeModel, consistency
+from dm_core.domain import Domain
+
+NULL_ACT = "null()"
+_HARD_CAP = 4
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    """One hypothesis: its probability, partition (goal and excluded values), last user act and grounding."""
+
+    prob: float
+    goal: dict[str, str] = field(default_factory=dict)
+    excluded: dict[str, frozenset[str]] = field(default_factory=dict)
+    last_user_act: str = NULL_ACT
+    grounding: dict[str, str] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"prob": self.prob, "goal": dict(self.goal),
+                "excluded": {s: sorted(v) for s, v in self.excluded.items()},
+                "last_user_act": self.last_user_act, "grounding": dict(self.grounding)}
+
+
+class HISBelief:
+    """HIS belief state of one dialogue (see the module docstring); JSON-safe through to_dict/from_dict."""
+
+    def __init__(self, domain: Domain, config: BeliefConfig | None = None) -> None:
+        self.domain = domain
+        self.config = config or BeliefConfig()
+        self.space = SlotSpace(domain, self.config.prior, self.config.smoothing, self.config.dontcare_prior)
+        self.act_model = ActTypeModel(self.config.act_types)
+        self.parts = PartitionSet(self.space)
+        n_slots = len(self.space.slots)
+        self._part = np.zeros(1, dtype=np.int64)
+        self._hist = np.zeros((1, n_slots), dtype=np.int8)
+        self._mass = np.ones(1)
+        self._uact = np.array([NULL_ACT], dtype=object)
+        self.requested: dict[str, float] = {}
+        self.offered: str | None = None
+        self.offered_history: list[str] = []
+        self.informed: set[str] = set()
+        self.turn = 0
+        self.last_system_act = ""
+        self.user_act_types: dict[str, float] = {}
+        self._sys: SystemActInfo = read_system_act("")
+        self._fresh = False
+
+    # --- the turn -----------------------------------------------------------------------------------
+
+    def observe_system_act(self, system_act: str) -> None:
+        """Record what the system said: split on the values it mentions, track offers and informed slots."""
+        info = read_system_act(system_act)
+        for slot, value in info.mentions:
+            self._split(slot, value)
+        if info.offer is not None and self.config.split_on_offer:
+            self._split_on_venue(info.offer)
+        if info.offer is not None:
+            new_focus = info.offer != self.offered
+            if new_focus:
+                self.offered = info.offer
+                self.informed = set()
+                if not self.offered_history or self.offered_history[-1] != info.offer:
+                    self.offered_history.append(info.offer)
+            for slot in info.told:
+                if not new_focus or slot not in self.space.slot_index or self.requested.get(slot, 0.0) > 0.0:
+                    self.informed.add(slot)
+                    self.requested.pop(slot, None)
+        elif info.no_match:
+            self.offered = NO_VENUE
+            self.informed = set()
+        self.last_system_act = info.text
+        self._sys = info
+        self._fresh = True
+        if len(self.parts) > _HARD_CAP * self.config.max_partitions:
+            self._finish(self._part, self._hist, self._mass, self._uact)
+
+    def update(self, system_act: str | None, user_nbest: Sequence[tuple[str, float]]) -> None:
+        """One turn: the system act the user answered (None: the last observed one), then the user N-best."""
+        nbest = self._read_nbest(user_nbest)
+        if system_act is not None and not (self._fresh and read_system_act(system_act).text == self.last_system_act):
+            self.observe_system_act(system_act)
+        sys_info = self._sys
+        for user, _ in nbest:
+            for slot, value in user.informs + user.denies:
+                self._split(slot, value)
+            for name in user.names + user.denied_names:
+                self._split_on_venue(name)
+        n_parts, n = len(self.parts), len(nbest)
+        lik = np.empty((n_parts, n))
+        cache: dict = {}
+        for j, (user, score) in enumerate(nbest):
+            m = consistency(user, sys_info, self.parts, self.domain, self.config.inconsistency, cache)
+            lik[:, j] = score * self.act_model.prob(sys_info, user) * m
+        joint = self._mass[:, None] * lik[self._part]
+        total = float(joint.sum())
+        if not np.isfinite(total) or total <= 0.0:
+            raise ValueError("the user N-best gives no evidence (all scores zero)")
+        joint /= total
+        u_post = joint.sum(axis=0)
+        slots = self.space.slots
+        tables = np.stack([grounding.transition(slots, sys_info, user) for user, _ in nbest])
+        s_idx = np.arange(len(slots))
+        new_hist = tables[np.arange(n)[None, :, None], s_idx[None, None, :], self._hist[:, None, :]]
+        uacts = np.array([user.text for user, _ in nbest], dtype=object)
+        self._finish(np.repeat(self._part, n), new_hist.reshape(-1, len(slots)), joint.ravel(),
+                     np.tile(uacts, len(self._part)))
+        self._track_user(nbest, u_post)
+        self.turn += 1
+        self._fresh = False
+
+    def _read_nbest(self, user_nbest: Sequence[tuple[str, float]]) -> list[tuple[UserActInfo, float]]:
+        merged: dict[str, tuple[UserActInfo, float]] = {}
+        for text, score in user_nbest:
+            score = float(score)
+            if not np.isfinite(score) or score < 0.0:
+                raise ValueError(f"bad confidence {score!r} for {text!r}")
+            info = read_user_act(text)
+            if score > 0.0:
+                prev = merged.get(info.text)
+                merged[info.text] = (info, score + (prev[1] if prev else 0.0))
+        total = sum(s for _, s in merged.values())
+        if total > 1.0:
+            merged = {k: (u, s / total) for k, (u, s) in merged.items()}
+            total = 1.0
+        residual = 1.0 - total
+        if residual > 1e-9:
+            prev = merged.get(NULL_ACT)
+            merged[NULL_ACT] = (prev[0] if prev else read_user_act(NULL_ACT), residual + (prev[1] if prev else 0.0))
+        return list(merged.values())
+
+    def _track_user(self, nbest: list[tuple[UserActInfo, float]], u_post: np.ndarray) -> None:
+        types: dict[str, float] = {}
+        asked: dict[str, float] = {}
+        for (user, _), p in zip(nbest, u_post.tolist()):
+            for t in set(user.types):
+                types[t] = types.get(t, 0.0) + p
+            for slot in user.requests:
+                asked[slot] = asked.get(slot, 0.0) + p
+        self.user_act_types = types
+        for slot, p in asked.items():
+            prev = self.requested.get(slot, 0.0)
+            self.requested[slot] = min(1.0, prev + (1.0 - prev) * p)
+
+    # --- partitions and hypotheses ------------------------------------------------------------------
+
+    def _split(self, slot: str, value: str) -> None:
+        for parents, children, frac in self.parts.split(slot, value):
+            child_of = np.full(len(self.parts), -1, dtype=np.int64)
+            child_of[parents] = children
+            share = np.zeros(len(self.parts))
+            share[parents] = frac
+            idx = np.flatnonzero(child_of[self._part] >= 0)
+            if idx.size == 0:
+                continue
+            f = share[self._part[idx]]
+            self._part = np.concatenate([self._part, child_of[self._part[idx]]])
+            self._hist = np.concatenate([self._hist, self._hist[idx]])
+            self._mass = np.concatenate([self._mass, self._mass[idx] * f])
+            self._mass[idx] *= 1.0 - f
+            self._uact = np.concatenate([self._uact, self._uact[idx]])
+
+    def _split_on_venue(self, name: str) -> None:
+        venue = self.domain.db.by_name(name)
+        if venue is None:
+            return
+        for slot in self.space.slots:
+            if slot in venue:
+                self._split(slot, venue[slot])
+
+    def _finish(self, part: np.ndarray, hist: np.ndarray, mass: np.ndarray, uact: np.ndarray) -> None:
+        """Merge, cap and recombine the hypotheses (part, hist, mass, uact) and keep them, best first."""
+        n_parts = len(self.parts)
+        pmass = np.bincount(part, weights=mass, minlength=n_parts)
+        empty = self.parts.prior() <= 0.0
+        if empty.any():
+            owner = self._drop_partitions(~empty)
+            part, pmass = owner[part], pmass[~empty]
+            keep = part >= 0
+            part, hist, mass, uact = part[keep], hist[keep], mass[keep], uact[keep]
+        if len(self.parts) > self.config.max_partitions:
+            part = self.parts.recombine(pmass, self.config.max_partitions)[part]
+        codes = hist.astype(np.int64) @ (5 ** np.arange(hist.shape[1], dtype=np.int64))
+        _, code_id = np.unique(codes, return_inverse=True)
+        key = part * (int(code_id.max()) + 1) + code_id.reshape(-1)
+        _, group = np.unique(key, return_inverse=True)
+        group = group.reshape(-1)
+        order = np.lexsort((-mass, group))
+        starts = np.flatnonzero(np.r_[True, group[order][1:] != group[order][:-1]])
+        first = order[starts]
+        g_mass = np.bincount(group, weights=mass)
+        g_part = part[first]
+        cap = self.config.max_histories
+        by_part = np.lexsort((-g_mass, g_part))
+        run_start = np.flatnonzero(np.r_[True, g_part[by_part][1:] != g_part[by_part][:-1]])
+        rank = np.arange(by_part.size) - np.repeat(run_start, np.diff(np.r_[run_start, by_part.size]))
+        head = by_part[np.repeat(run_start, np.diff(np.r_[run_start, by_part.size]))]
+        over = by_part[rank >= cap]
+        if over.size:
+            np.add.at(g_mass, head[rank >= cap], g_mass[over])
+        kept = by_part[rank < cap]
+        kept = kept[np.argsort(-g_mass[kept], kind="stable")]
+        total = g_mass[kept].sum()
+        self._part = g_part[kept]
+        self._hist = hist[first[kept]]
+        self._mass = g_mass[kept] / total
+        self._uact = uact[first[kept]]
+
+    def _drop_partitions(self, keep: np.ndarray) -> np.ndarray:
+        owner = np.full(len(self.parts), -1, dtype=np.int64)
+        owner[keep] = np.arange(int(keep.sum()))
+        self.parts.fixed = self.parts.fixed[keep]
+        self.parts.excl = self.parts.excl[keep]
+        return owner
+
+    # --- queries ------------------------------------------------------------------------------------
+
+    def hypotheses(self, k: int | None = None) -> list[Hypothesis]:
+        """The hypotheses, best first, with probabilities summing to 1 (the first k of them if k is given)."""
+        n = len(self._mass) if k is None else min(k, len(self._mass))
+        described: dict[int, tuple[dict, dict]] = {}
+        out = []
+        slots = self.space.slots
+        for i in range(n):
+            p = int(self._part[i])
+            if p not in described:
+                described[p] = self.parts.describe(p)
+            goal, excluded = described[p]
+            out.append(Hypothesis(prob=float(self._mass[i]), goal=dict(goal), excluded=dict(excluded),
+                                  last_user_act=str(self._uact[i]),
+                                  grounding={s: grounding.STATES[int(x)] for s, x in zip(slots, self._hist[i])}))
+        return out
+
+    def partition_masses(self) -> np.ndarray:
+        """Belief of every partition, in partition order."""
+        return np.bincount(self._part, weights=self._mass, minlength=len(self.parts))
+
+    def partitions(self) -> list[tuple[dict, dict, float]]:
+        """(goal, excluded, prob) for every partition, most probable first."""
+        pm = self.partition_masses()
+        out = []
+        for i in np.argsort(-pm, kind="stable").tolist():
+            goal, excluded = self.parts.describe(i)
+            out.append((goal, excluded, float(pm[i])))
+        return out
+
+    def probability(self, constraints: Mapping[str, str]) -> float:
+        """Belief that the user's goal meets the constraints (slot -> value, ``dontcare`` as a value)."""
+        sp, parts = self.space, self.parts
+        pm = self.partition_masses()
+        if sp.entity is None:
+            return float(pm @ self._ratio(constraints, None))
+        e = sp.entity
+        allowed = parts.allowed_types()
+        tprior = sp.prior[sp.columns(e)]
+        weight = allowed * tprior
+        weight /= weight.sum(axis=1, keepdims=True)
+        total = np.zeros(len(parts))
+        for t in range(allowed.shape[1]):
+            if weight[:, t].any():
+                total += weight[:, t] * self._ratio(constraints, t)
+        return float(pm @ total)
+
+    def _ratio(self, constraints: Mapping[str, str], etype: int | None) -> np.ndarray:
+        sp, parts = self.space, self.parts
+        r = np.ones(len(parts))
+        for slot, value in constraints.items():
+            s = sp.slot_index.get(slot)
+            v = sp.index(slot, value)
+            if s is None or v is None:
+                return np.zeros(len(parts))
+            if sp.entity is not None and s == sp.entity:
+                if v != etype:
+                    return np.zeros(len(parts))
+                continue
+            if etype is not None and not sp.applies[etype, s]:
+                return np.zeros(len(parts))
+            f = parts.fixed[:, s]
+            cols = sp.columns(s)
+            pri = sp.prior[cols]
+            open_mass = (~parts.excl[:, cols]) @ pri
+            excluded = parts.excl[:, sp.offsets[s] + v]
+            share = np.divide(pri[v], open_mass, out=np.zeros(len(parts)), where=open_mass > 0)
+            r *= np.where(f >= 0, (f == v).astype(float), np.where(excluded, 0.0, share))
+        return r
+
+    # --- serialisation ------------------------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-safe dict of the whole state."""
+        slots = self.space.slots
+        return {
+            "version": 1, "domain": self.domain.name, "config": self.config.to_dict(),
+            "partitions": self.parts.to_list(),
+            "hypotheses": [{"partition": int(p), "mass": float(m), "last_user_act": str(u),
+                            "grounding": {s: grounding.STATES[int(x)] for s, x in zip(slots, h) if x}}
+                           for p, m, u, h in zip(self._part, self._mass, self._uact, self._hist)],
+            "requested": dict(self.requested), "offered": self.offered,
+            "offered_history": list(self.offered_history), "informed": sorted(self.informed),
+            "turn": self.turn, "last_system_act": self.last_system_act,
+            "user_act_types": dict(self.user_act_types), "fresh": self._fresh,
+        }
+
+    @classmethod
+    def from_dict(cls, domain: Domain, d: Mapping[str, Any]) -> "HISBelief":
+        """Rebuild a belief from to_dict(); the restored belief gives the same hypotheses."""
+        b = cls(domain, BeliefConfig.from_dict(d.get("config")))
+        b.parts = PartitionSet.from_list(b.space, list(d["partitions"]))
+        hyps = list(d["hypotheses"])
+        if not hyps:
+            raise ValueError("a belief needs at least one hypothesis")
+        n_slots = len(b.space.slots)
+        b._part = np.array([int(h["partition"]) for h in hyps], dtype=np.int64)
+        if b._part.min() < 0 or b._part.max() >= len(b.parts):
+            raise ValueError("a hypothesis refers to a partition that does not exist")
+        b._mass = np.array([float(h["mass"]) for h in hyps])
+        b._uact = np.array([str(h["last_user_act"]) for h in hyps], dtype=object)
+        b._hist = np.zeros((len(hyps), n_slots), dtype=np.int8)
+        for i, h in enumerate(hyps):
+            for slot, state in h.get("grounding", {}).items():
+                b._hist[i, b.space.slot_index[slot]] = grounding.STATE_INDEX[state]
+        b.requested = {str(k): float(v) for k, v in d.get("requested", {}).items()}
+        b.offered = d.get("offered")
+        b.offered_history = [str(x) for x in d.get("offered_history", [])]
+        b.informed = set(d.get("informed", []))
+        b.turn = int(d.get("turn", 0))
+        b.last_system_act = str(d.get("last_system_act", ""))
+        b.user_act_types = {str(k): float(v) for k, v in d.get("user_act_types", {}).items()}
+        b._sys = read_system_act(b.last_system_act)
+        b._fresh = bool(d.get("fresh", False))
+        return b
