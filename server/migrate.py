@@ -9,7 +9,7 @@ from alembic.config import Config
 
 import migrations
 
-SCRIPT_LOCATION = Path(migrations.__file__).resolve().parent
+SCRIPT_LOCATION = Path(list(migrations.__path__)[0]).resolve()
 
 
 def alembic_config(url: str) -> Config:

@@ -43,10 +43,10 @@ class ConditionConfig(_Strict):
         p = Path(self.start_policy)
         if p.is_absolute():
             return p
-        for root in (base, POLICIES_DIR.parent, POLICIES_DIR):
+        for root in (base, POLICIES_DIR):
             if (root / p).exists():
                 return root / p
-        return base / p
+        return POLICIES_DIR / p
 
 
 class Scenario(_Strict):

@@ -1,0 +1,25 @@
+"""Operations: health check and Prometheus metrics."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Request
+from fastapi.responses import JSONResponse, Response
+from prometheus_client import CONTENT_TYPE_LATEST
+from sqlalchemy import text
+
+router = APIRouter(tags=["ops"])
+
+
+@router.get("/healthz")
+def healthz(request: Request) -> JSONResponse:
+    try:
+        with request.app.state.trials.db.read.begin() as s:
+            s.execute(text("SELECT 1"))
+    except Exception as e:  # the check itself must answer, with the cause
+        return JSONResponse({"status": "error", "database": f"error: {type(e).__name__}"}, status_code=503)
+    return JSONResponse({"status": "ok", "database": "ok"})
+
+
+@router.get("/metrics")
+def metrics(request: Request) -> Response:
+    return Response(request.app.state.trials.metrics.render(), media_type=CONTENT_TYPE_LATEST)

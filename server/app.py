@@ -1,0 +1,85 @@
+"""The FastAPI application: routers, error handlers, limits, static pages, the idle-session sweep."""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+from contextlib import asynccontextmanager
+from pathlib import Path
+from typing import AsyncIterator
+
+from fastapi import FastAPI
+from fastapi.staticfiles import StaticFiles
+from starlette.concurrency import run_in_threadpool
+
+from server.admin import AdminService
+from server.api import admin as admin_routes, ops, participant
+from server.errors import install_error_handlers
+from server.limits import BodyLimit, RateLimit
+from server.service import TrialService
+from server.settings import Settings
+from server.trial import load_trial
+
+log = logging.getLogger("socialdm.server")
+WEB_DIR = Path(__file__).resolve().parent.parent / "web"
+
+
+def _web_dir() -> Path | None:
+    try:
+        import web
+
+        return Path(list(web.__path__)[0])
+    except ImportError:
+        return WEB_DIR if WEB_DIR.is_dir() else None
+
+
+def build_service(settings: Settings) -> TrialService:
+    config, base = load_trial(settings.trial)
+    trials = TrialService(settings, config, base)
+    trials.register()
+    return trials
+
+
+def create_app(settings: Settings, trials: TrialService | None = None, sweep: bool = True) -> FastAPI:
+    """The app for ``settings``; the database must already be migrated (``server.migrate.upgrade``)."""
+    settings.check()
+    trials = trials or build_service(settings)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        task = asyncio.create_task(_sweeper(trials, settings.sweep_interval_s)) if sweep else None
+        try:
+            yield
+        finally:
+            if task:
+                task.cancel()
+
+    app = FastAPI(title="socialdm trial server", version="0.1.0", lifespan=lifespan,
+                  description="Live trials of a HIS + KTD-Q dialogue manager learning from users' appraisals.")
+    app.state.settings = settings
+    app.state.trials = trials
+    app.state.admin = AdminService(trials)
+    install_error_handlers(app)
+    app.include_router(participant.router)
+    app.include_router(admin_routes.router)
+    app.include_router(ops.router)
+    web = _web_dir()
+    if web is not None:
+        if (web / "admin").is_dir():
+            app.mount("/admin", StaticFiles(directory=web / "admin", html=True), name="admin")
+        if (web / "participant").is_dir():
+            app.mount("/", StaticFiles(directory=web / "participant", html=True), name="participant")
+    app.add_middleware(RateLimit, per_minute=settings.rate_limit_per_minute)
+    app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
+    return app
+
+
+async def _sweeper(trials: TrialService, every: float) -> None:
+    while True:
+        await asyncio.sleep(every)
+        try:
+            n = await run_in_threadpool(trials.sweep)
+            if n:
+                log.info("expired %d idle sessions", n)
+        except Exception:
+            log.exception("idle-session sweep failed; retrying at the next interval")

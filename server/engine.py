@@ -1,0 +1,127 @@
+"""The server's use of dm_core: starting policies, dialogues, shapers and transitions in JSON-safe form."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dm_core.domain import Domain
+from server.trial import ConditionConfig
+
+log = logging.getLogger("socialdm.server")
+
+TURN_REWARD = -1.0
+SUCCESS_REWARD = 20.0
+
+
+def start_policy(cond: ConditionConfig, domain: Domain, base: Path) -> Any:
+    """The condition's policy at version 0: the expert, its starting file, or a fresh learner."""
+    from dm_core.policy import load_policy
+
+    if cond.learner == "expert":
+        return load_policy("expert", domain)
+    path = cond.start_policy_path(base)
+    if path is not None and path.is_file():
+        return load_policy(path, domain)
+    if path is not None:
+        log.warning("condition %s: starting policy %s not found; starting from a fresh %s learner",
+                    cond.name, path, cond.learner)
+    from dm_core.policy.learned import make_learned_policy
+
+    return make_learned_policy(domain, learner=cond.learner, exploration=dict(cond.exploration))
+
+
+def restore_policy(state: dict, domain: Domain) -> Any:
+    from dm_core.policy import policy_from_dict
+
+    return policy_from_dict(state, domain)
+
+
+def make_shaper(cond: ConditionConfig, policy: Any) -> Any | None:
+    """The condition's shaper (None for no shaping); γ follows the learner's unless the config sets it."""
+    if cond.shaping == "none":
+        return None
+    from dm_core.shaping import make_shaper as _make
+
+    params = dict(cond.shaping_params)
+    gamma = getattr(getattr(getattr(policy, "learner", None), "config", None), "gamma", None)
+    if gamma is not None:
+        params.setdefault("gamma", float(gamma))
+    return _make(cond.shaping, **params)
+
+
+def make_parser(domain: Domain) -> Any:
+    """The domain's NLU parser, built once and shared by every dialogue."""
+    from dm_core.nlu import Parser
+
+    return Parser(domain)
+
+
+def new_dialogue(domain: Domain, policy: Any, rng: np.random.Generator, max_turns: int, explore: bool,
+                 parser: Any = None) -> Any:
+    from dm_core.dialogue import Dialogue
+
+    return Dialogue(domain, policy, parser=parser, max_turns=max_turns, rng=rng, explore=explore)
+
+
+def restore_dialogue(state: dict, domain: Domain, policy: Any, parser: Any = None) -> Any:
+    """A stored session's dialogue (its own generator state travels with it)."""
+    from dm_core.dialogue import Dialogue
+
+    return Dialogue.from_dict(state, domain, policy, parser=parser)
+
+
+def turn_rng(seed: int, index: int, stream: int) -> np.random.Generator:
+    """The generator of one turn of one session: reproducible, independent of other sessions and workers."""
+    return np.random.default_rng([seed, index, stream])
+
+
+def as_list(a: Any) -> list | None:
+    if a is None:
+        return None
+    return np.asarray(a).tolist()
+
+
+def transition_payload(features: Any, action: int, reward: float, next_features: Any, next_mask: Any,
+                       terminal: bool, next_action: int | None) -> dict:
+    return {"features": as_list(features), "action": int(action), "reward": float(reward),
+            "next_features": as_list(next_features), "next_mask": as_list(next_mask), "terminal": bool(terminal),
+            "next_action": None if next_action is None else int(next_action)}
+
+
+def transition_from_payload(p: dict) -> Any:
+    from dm_core.policy import Transition
+
+    nf = p.get("next_features")
+    nm = p.get("next_mask")
+    return Transition(features=np.asarray(p["features"], dtype=float), action=int(p["action"]),
+                      reward=float(p["reward"]),
+                      next_features=None if nf is None else np.asarray(nf, dtype=float),
+                      next_mask=None if nm is None else np.asarray(nm, dtype=bool),
+                      terminal=bool(p["terminal"]), next_action=p.get("next_action"))
+
+
+def shaped_reward(shaper: Any | None, history: list[dict], reward: float, appraisal: int | None,
+                  features: Any, next_features: Any, terminal: bool, action: int, next_action: int | None) -> float:
+    """The learner's reward for one transition: the session's shaper is rebuilt by replaying its history."""
+    if shaper is None:
+        return float(reward)
+    shaper.reset()
+    for h in history:
+        shaper.shape(h["reward"], h["appraisal"] or 0, _arr(h["features"]), _arr(h["next_features"]), h["terminal"],
+                     h["action"], h["next_action"])
+    return float(shaper.shape(reward, appraisal or 0, _arr(features), _arr(next_features), terminal, action, next_action))
+
+
+def _arr(x: Any) -> np.ndarray | None:
+    return None if x is None else np.asarray(x, dtype=float)
+
+
+def objective_success(scenario: dict, domain: Domain, system_acts: list[str]) -> bool:
+    from dm_core.simulation import Goal, task_success
+
+    goal = Goal(constraints=dict(scenario["constraints"]), requests=list(scenario.get("requests", [])))
+    return bool(task_success(goal, domain, system_acts))

@@ -1,0 +1,73 @@
+"""Request bodies of the REST API (docs/api.md); replies are plain JSON dicts built by the services."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+Id = Field(min_length=1, max_length=128)
+
+
+class _Body(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class SessionCreate(_Body):
+    participant_id: str | None = Field(default=None, min_length=1, max_length=256)
+    condition: str | None = Field(default=None, max_length=64)
+    scenario_id: str | None = Field(default=None, max_length=64)
+    consent_version: str | None = Field(default=None, max_length=64)
+
+
+class Hypothesis(_Body):
+    transcript: str
+    confidence: float = Field(ge=0.0, le=1.0, allow_inf_nan=False)
+
+
+class ActHypothesis(_Body):
+    acts: str = Field(max_length=2000)
+    score: float = Field(ge=0.0, le=1.0, allow_inf_nan=False)
+
+
+class TurnCreate(_Body):
+    """Exactly one of typed ``text``, an ASR ``nbest`` list, or a user-act N-best ``acts``."""
+
+    turn_id: str = Id
+    text: str | None = None
+    nbest: list[Hypothesis] | None = None
+    acts: list[ActHypothesis] | None = None
+
+    @model_validator(mode="after")
+    def _exactly_one(self) -> "TurnCreate":
+        given = [k for k in ("text", "nbest", "acts") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one of text, nbest, acts (got {given or 'none'})")
+        if self.nbest is not None and not self.nbest:
+            raise ValueError("nbest must not be empty")
+        if self.acts is not None and not self.acts:
+            raise ValueError("acts must not be empty")
+        return self
+
+    @property
+    def kind(self) -> str:
+        return "text" if self.text is not None else ("nbest" if self.nbest is not None else "acts")
+
+
+class AppraisalCreate(_Body):
+    feedback_id: str = Id
+    value: Literal[1, -1]
+
+
+class EndCreate(_Body):
+    task_success: bool | None = None
+    rating: int | None = Field(default=None, ge=1, le=5)
+    comment: str | None = Field(default=None, max_length=5000)
+
+
+class SnapshotCreate(_Body):
+    label: str | None = Field(default=None, max_length=200)
+
+
+class RollbackCreate(_Body):
+    snapshot_id: int = Field(ge=1)

@@ -1,0 +1,539 @@
+"""The participant-facing trial service: sessions, turns, appraisals, endings, idle expiry.
+
+Each public method owns its transaction and commits before returning, so an acknowledged reply is durable.
+Lock order everywhere: session lock, then condition lock, then the database transaction.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import hmac
+import logging
+import random
+import secrets
+import threading
+import time
+import weakref
+from contextlib import contextmanager
+from dataclasses import dataclass
+from datetime import datetime, timedelta
+from pathlib import Path
+from typing import Any, Iterator
+
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from dm_core.domain import Domain, load_domain
+from server import engine, repository as repo
+from server.db import Database
+from server.errors import AppError, Conflict, Gone, Invalid, NotFound, TooLarge
+from server.jsonsafe import clean
+from server.learning import Learning, Runtime
+from server.metrics import Metrics
+from server.models import (Appraisal, Condition, DialogueSession, EndAnswer, PolicySnapshot, Trial, Turn,
+                           utcnow)
+from server.schemas import AppraisalCreate, EndCreate, SessionCreate, TurnCreate
+from server.settings import Settings
+from server.trial import ConditionConfig, TrialConfig, check_scenarios
+
+log = logging.getLogger("socialdm.server")
+CODE_ALPHABET = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789"
+
+
+class _Lock:
+    """A weak-referenceable lock (plain thread locks are not)."""
+
+    def __init__(self) -> None:
+        self.lock = threading.Lock()
+
+
+@dataclass
+class ConditionInfo:
+    id: int
+    config: ConditionConfig
+
+
+def completion_code() -> str:
+    pick = lambda n: "".join(secrets.choice(CODE_ALPHABET) for _ in range(n))  # noqa: E731
+    return f"SDM-{pick(4)}-{pick(4)}"
+
+
+class TrialService:
+    """One running trial on one database."""
+
+    def __init__(self, settings: Settings, config: TrialConfig, base: Path, db: Database | None = None) -> None:
+        self.settings = settings
+        self.config = config
+        self.base = base
+        self.db = db or Database(settings.database_url, settings.sqlite_busy_timeout_ms)
+        self.domain: Domain = load_domain(config.domain if "/" not in config.domain else str(base / config.domain))
+        problems = check_scenarios(config, self.domain)
+        if problems:
+            raise ValueError("trial scenarios do not fit the domain: " + "; ".join(problems))
+        self.learning = Learning(self.domain, base, settings.checkpoint_every)
+        self.metrics = Metrics()
+        self.conditions: dict[str, ConditionInfo] = {}
+        self._by_id: dict[int, ConditionInfo] = {}
+        self._session_locks: "weakref.WeakValueDictionary[str, _Lock]" = weakref.WeakValueDictionary()
+        self._guard = threading.Lock()
+        self._random = random.SystemRandom()
+        self._parser: Any = None
+
+    @property
+    def parser(self) -> Any:
+        with self._guard:
+            if self._parser is None:
+                self._parser = engine.make_parser(self.domain)
+            return self._parser
+
+    # limits
+
+    @property
+    def trial_id(self) -> str:
+        return self.config.trial_id
+
+    @property
+    def idle_timeout_s(self) -> int:
+        return int(self.settings.idle_timeout_s or self.config.idle_timeout_s)
+
+    @property
+    def max_text_chars(self) -> int:
+        return int(self.config.limits.max_text_chars or self.settings.max_text_chars)
+
+    @property
+    def max_nbest(self) -> int:
+        return int(self.config.limits.max_nbest or self.settings.max_nbest)
+
+    # start-up
+
+    def register(self) -> None:
+        """Create the trial's rows (trial, conditions, each condition's version-0 policy) if missing."""
+        with self.db.write.begin() as s:
+            trial = repo.get_trial(s, self.trial_id)
+            if trial is None:
+                trial = repo.add(s, Trial(id=self.trial_id, name=self.config.name, domain=self.config.domain,
+                                          config=self.config.model_dump(mode="json"), config_digest=self.config.digest(),
+                                          secret=secrets.token_hex(32)))
+            elif trial.config_digest != self.config.digest():
+                log.warning("trial %s: the config file differs from the stored one; existing conditions keep their "
+                            "policies and new conditions are added", self.trial_id)
+                trial.config = self.config.model_dump(mode="json")
+                trial.config_digest = self.config.digest()
+                trial.name = self.config.name
+            existing = {c.name: c for c in repo.conditions_of(s, self.trial_id)}
+            for cc in self.config.conditions:
+                row = existing.get(cc.name)
+                if row is None:
+                    row = repo.add(s, Condition(trial_id=self.trial_id, name=cc.name, learner=cc.learner,
+                                                shaping=cc.shaping, config=cc.model_dump(mode="json"),
+                                                frozen=not cc.learning, head_seq=0))
+                    repo.add(s, PolicySnapshot(condition_id=row.id, kind="checkpoint", label="start", seq=0,
+                                               state=clean(self.learning.initial_state(cc))))
+                info = ConditionInfo(row.id, cc)
+                self.conditions[cc.name] = info
+                self._by_id[row.id] = info
+
+    def condition_info(self, condition_id: int) -> ConditionInfo:
+        info = self._by_id.get(condition_id)
+        if info is None:
+            raise NotFound(f"no condition {condition_id} in the running trial", code="unknown_condition")
+        return info
+
+    def runtime(self, condition_id: int) -> Runtime:
+        return self.learning.runtime(condition_id, self.condition_info(condition_id).config)
+
+    @contextmanager
+    def session_lock(self, session_id: str) -> Iterator[None]:
+        with self._guard:
+            lk = self._session_locks.get(session_id)
+            if lk is None:
+                lk = _Lock()
+                self._session_locks[session_id] = lk
+        with lk.lock:
+            yield
+
+    def pseudonym(self, secret: str, participant_id: str) -> str:
+        return "p-" + hmac.new(secret.encode(), participant_id.encode(), hashlib.sha256).hexdigest()[:20]
+
+    # public face
+
+    def public(self) -> dict:
+        c = self.config
+        return {"trial_id": c.trial_id, "name": c.name, "domain": c.domain,
+                "consent": {"text": c.consent.text, "version": c.consent.version, "required": c.consent.required},
+                "instructions": c.instructions, "conditions": [x.name for x in c.conditions],
+                "limits": {"max_text_chars": self.max_text_chars, "max_nbest": self.max_nbest,
+                           "idle_timeout_s": self.idle_timeout_s}}
+
+    # sessions
+
+    def create_session(self, body: SessionCreate) -> dict:
+        c = self.config
+        if c.consent.required and body.consent_version != c.consent.version:
+            raise Invalid(f"consent to version {c.consent.version!r} of the consent text is required",
+                          {"consent_version": body.consent_version, "current": c.consent.version}, code="consent_required")
+        if body.condition is not None and body.condition not in self.conditions:
+            raise Invalid(f"unknown condition {body.condition!r}", {"conditions": list(self.conditions)},
+                          code="unknown_condition")
+        if body.scenario_id is not None and c.scenario(body.scenario_id) is None:
+            raise Invalid(f"unknown scenario {body.scenario_id!r}", {"scenarios": [x.id for x in c.scenarios]},
+                          code="unknown_scenario")
+        with self.db.read.begin() as s:
+            if body.condition is None:
+                counts = repo.session_counts(s, self.trial_id)
+                least = min(counts.get(i.id, 0) for i in self.conditions.values())
+                name = self._random.choice([n for n, i in self.conditions.items() if counts.get(i.id, 0) == least])
+            else:
+                name = body.condition
+            info = self.conditions[name]
+            scenario = None
+            if body.scenario_id is not None:
+                scenario = c.scenario(body.scenario_id)
+            elif c.scenarios:
+                sc = repo.scenario_counts(s, info.id)
+                least = min(sc.get(x.id, 0) for x in c.scenarios)
+                scenario = self._random.choice([x for x in c.scenarios if sc.get(x.id, 0) == least])
+        rt = self.runtime(info.id)
+        session_id = secrets.token_hex(16)
+        seed = secrets.randbits(31)
+        raw_pid = body.participant_id or ("anon-" + secrets.token_hex(16))
+        with rt.lock:
+            try:
+                with self.db.write.begin() as s:
+                    trial = repo.get_trial(s, self.trial_id)
+                    participant = repo.get_or_add_participant(s, self.trial_id, self.pseudonym(trial.secret, raw_pid))
+                    if body.consent_version is not None:
+                        repo.add_consent(s, participant_id=participant.id, trial_id=self.trial_id,
+                                         version=body.consent_version, session_id=session_id,
+                                         text_digest=hashlib.sha256(c.consent.text.encode()).hexdigest())
+                    self.learning.sync(s, rt)
+                    dialogue = engine.new_dialogue(self.domain, rt.policy, engine.turn_rng(seed, 0, 0), c.max_turns,
+                                                   info.config.explore, self.parser)
+                    t0 = time.perf_counter()
+                    first = dialogue.start()
+                    now = utcnow()
+                    sess = repo.add(s, DialogueSession(
+                        id=session_id, trial_id=self.trial_id, condition_id=info.id, participant_id=participant.id,
+                        scenario_id=scenario.id if scenario else None,
+                        scenario=scenario.model_dump(mode="json") if scenario else None, seed=seed,
+                        dialogue_state=clean(dialogue.to_dict()), turns=1, started_at=now, last_activity_at=now))
+                    repo.add(s, self._turn_row(session_id, 0, None, None, first, rt.seq, t0, now))
+                    pseudonym = participant.pseudonym
+            except BaseException:
+                rt.invalidate()
+                raise
+        self.metrics.sessions.labels(name).inc()
+        return {"session_id": sess.id, "condition": name, "participant_id": pseudonym,
+                "scenario": sess.scenario, "turn": {"index": 0, "text": first.text, "act": first.act},
+                "ended": bool(first.ended)}
+
+    def _turn_row(self, session_id: str, index: int, body: TurnCreate | None, decision: Any, st: Any, version: int,
+                  t0: float, received: datetime) -> Turn:
+        state = getattr(st, "state", None)
+        user_nbest = None
+        if body is not None and body.nbest is not None:
+            user_nbest = [h.model_dump() for h in body.nbest]
+        elif body is not None and body.acts is not None:
+            user_nbest = [h.model_dump() for h in body.acts]
+        candidates = decision.candidates if decision is not None else getattr(st, "candidates", None)
+        explored = decision.explored if decision is not None else None
+        return Turn(
+            session_id=session_id, index=index, turn_id=body.turn_id if body else None,
+            input_kind=body.kind if body else None, user_text=body.text if body else None,
+            user_nbest=clean(user_nbest), parsed_acts=clean(getattr(st, "user_nbest", None)),
+            belief=clean(getattr(st, "belief", None)), summary_state=clean(state),
+            features=clean(getattr(st, "features", None)), mask=clean(getattr(st, "mask", None)),
+            action=getattr(st, "action", None), action_index=getattr(st, "action_index", None),
+            explored=explored, candidates=clean(candidates), system_act=st.act, system_text=st.text,
+            ended=bool(st.ended), policy_version=int(version), latency_ms=(time.perf_counter() - t0) * 1000.0,
+            received_at=received, created_at=utcnow())
+
+    def _load(self, s: Session, session_id: str, lock: bool = True) -> DialogueSession:
+        sess = repo.get_session(s, session_id, lock=lock)
+        if sess is None or sess.trial_id != self.trial_id:
+            raise NotFound(f"no session {session_id}", code="unknown_session")
+        return sess
+
+    def _condition_of(self, session_id: str) -> int:
+        with self.db.read.begin() as s:
+            cid = repo.session_condition_id(s, session_id)
+        if cid is None or cid not in self._by_id:
+            raise NotFound(f"no session {session_id}", code="unknown_session")
+        return cid
+
+    def _idle(self, sess: DialogueSession, now: datetime) -> bool:
+        return not sess.finalized and now - sess.last_activity_at > timedelta(seconds=self.idle_timeout_s)
+
+    def _check_turn_input(self, body: TurnCreate) -> None:
+        limit = self.max_text_chars
+        texts = [body.text] if body.text is not None else [h.transcript for h in body.nbest or []]
+        if any(len(t) > limit for t in texts):
+            raise TooLarge(f"text longer than {limit} characters", {"max_text_chars": limit}, code="text_too_long")
+        n = len(body.nbest or body.acts or [])
+        if n > self.max_nbest:
+            raise TooLarge(f"N-best list longer than {self.max_nbest}", {"max_nbest": self.max_nbest},
+                           code="nbest_too_long")
+        if body.acts is not None:
+            from dm_core.acts import ActParseError, parse
+
+            for i, h in enumerate(body.acts):
+                try:
+                    parse(h.acts)
+                except ActParseError as e:
+                    raise Invalid(f"acts[{i}]: {e}", {"index": i, "position": getattr(e, "position", None),
+                                                       "reason": getattr(e, "reason", None)}, code="bad_acts")
+
+    def take_turn(self, session_id: str, body: TurnCreate) -> dict:
+        """Process one user utterance: belief update, action, reply; learn the transition it completes."""
+        received = utcnow()
+        t0 = time.perf_counter()
+        self._check_turn_input(body)
+        cid = self._condition_of(session_id)
+        info = self.condition_info(cid)
+        rt = self.runtime(cid)
+        expired = False
+        with self.session_lock(session_id), rt.lock:
+            try:
+                with self.db.write.begin() as s:
+                    sess = self._load(s, session_id)
+                    done = repo.turn_by_client_id(s, session_id, body.turn_id)
+                    if done is not None:
+                        return _reply(done)
+                    if sess.expired:
+                        raise Gone("the session expired after being idle", {"idle_timeout_s": self.idle_timeout_s})
+                    if sess.ended or sess.finalized:
+                        raise Conflict("the session has ended", code="session_ended")
+                    if self._idle(sess, received):
+                        self._finalize(s, sess, info, rt, None, "timeout")
+                        expired = True
+                    else:
+                        reply = self._step(s, sess, info, rt, body, t0, received)
+            except AppError:
+                raise
+            except BaseException:
+                rt.invalidate()
+                raise
+        if expired:
+            raise Gone("the session expired after being idle", {"idle_timeout_s": self.idle_timeout_s})
+        self.metrics.turns.labels(info.config.name).inc()
+        self.metrics.latency.labels(info.config.name).observe(time.perf_counter() - t0)
+        return reply
+
+    def _step(self, s: Session, sess: DialogueSession, info: ConditionInfo, rt: Runtime, body: TurnCreate, t0: float,
+              received: datetime) -> dict:
+        index = sess.turns
+        cfg = info.config
+        self.learning.sync(s, rt)
+        dialogue = engine.restore_dialogue(sess.dialogue_state, self.domain, rt.policy, self.parser)
+        try:
+            if body.text is not None:
+                state, mask = dialogue.observe(text=body.text)
+            elif body.nbest is not None:
+                state, mask = dialogue.observe(asr=[(h.transcript, h.confidence) for h in body.nbest])
+            else:
+                state, mask = dialogue.observe(acts=[(h.acts, h.score) for h in body.acts])
+        except ValueError as e:
+            raise Invalid(f"the input could not be understood: {e}", code="bad_input") from e
+        decision = rt.policy.choose(state, mask, engine.turn_rng(sess.seed, index, 1), explore=cfg.explore)
+        version = rt.seq
+        st = dialogue.respond(decision)
+        turns = list(repo.turns_of(s, sess.id))
+        row = self._turn_row(sess.id, index, body, decision, st, version, t0, received)
+        if not (st.ended and st.ended_by in ("user", "limit")):
+            self._learn(s, sess, info, rt, turns, len(turns) - 1, terminal=False, success=False, nxt=row)
+        repo.add(s, row)
+        now = utcnow()
+        sess.dialogue_state = clean(dialogue.to_dict())
+        sess.turns = index + 1
+        sess.last_activity_at = now
+        if st.ended:
+            sess.ended = True
+            sess.ended_by = st.ended_by or "system"
+            sess.ended_at = now
+        return _reply(row)
+
+    def _learn(self, s: Session, sess: DialogueSession, info: ConditionInfo, rt: Runtime, turns: list[Turn], k: int,
+               *, terminal: bool, success: bool, nxt: Turn | None) -> None:
+        """Complete transition k (system turn k's state and action) and give it to the condition's learner."""
+        if k < 0 or k >= len(turns):
+            return
+        start = turns[k]
+        if start.features is None or start.action_index is None:
+            return
+        appraisal = repo.counted_appraisal(s, sess.id, start.index)
+        reward = engine.TURN_REWARD + (engine.SUCCESS_REWARD if terminal and success else 0.0)
+        history = [_history(turns[j], turns[j + 1]) for j in range(k) if turns[j].features is not None
+                   and turns[j].action_index is not None and turns[j].reward is not None]
+        next_features = None if terminal or nxt is None else nxt.features
+        next_action = None if terminal or nxt is None else nxt.action_index
+        shaper = engine.make_shaper(info.config, rt.policy)
+        shaped = engine.shaped_reward(shaper, history, reward, appraisal, start.features, next_features, terminal,
+                                      start.action_index, next_action)
+        start.reward = reward
+        start.shaped_reward = shaped if _finite(shaped) else None
+        start.appraisal = appraisal
+        cond = repo.get_condition(s, info.id)
+        if info.config.learner == "expert" or not info.config.learning or cond.frozen:
+            return
+        payload = clean(engine.transition_payload(start.features, start.action_index, shaped, next_features,
+                                                  None if terminal or nxt is None else nxt.mask, terminal, next_action))
+        seq, accepted = self.learning.append_update(s, rt, payload, sess.id, start.index)
+        start.update_seq = seq
+        self.metrics.updates.labels(info.config.name, str(accepted).lower()).inc()
+
+    def _finalize(self, s: Session, sess: DialogueSession, info: ConditionInfo, rt: Runtime, answer: bool | None,
+                  reason: str) -> None:
+        """End the dialogue for good: judge success and learn the terminal transition (idempotent)."""
+        if sess.finalized:
+            return
+        turns = list(repo.turns_of(s, sess.id))
+        abandoned = reason == "timeout" and not sess.ended
+        if sess.ended_by == "limit" or abandoned:
+            success = False
+        elif sess.scenario:
+            success = engine.objective_success(sess.scenario, self.domain, [t.system_act for t in turns])
+        else:
+            success = bool(answer)
+        k = len(turns) - 2 if sess.ended_by in ("user", "limit") else len(turns) - 1
+        self.learning.sync(s, rt)
+        self._learn(s, sess, info, rt, turns, k, terminal=True, success=success, nxt=None)
+        now = utcnow()
+        sess.finalized = True
+        sess.success = success
+        if not sess.ended:
+            sess.ended = True
+            sess.ended_by = "timeout" if reason == "timeout" else "user"
+            sess.ended_at = now
+        sess.expired = abandoned
+        sess.task_return = float(sum(t.reward for t in turns if t.reward is not None))
+        self.metrics.ended.labels(info.config.name, "success" if success else "failure").inc()
+
+    def appraise(self, session_id: str, index: int, body: AppraisalCreate) -> dict:
+        """Store a thumbs up/down on system turn ``index``; on time only before the next utterance."""
+        cid = self._condition_of(session_id)
+        info = self.condition_info(cid)
+        rt = self.runtime(cid)
+        with self.session_lock(session_id), rt.lock:
+            try:
+                with self.db.write.begin() as s:
+                    sess = self._load(s, session_id)
+                    done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
+                    if done is not None:
+                        return {"index": done.turn_index, "value": done.value, "late": done.late}
+                    if repo.get_turn(s, session_id, index) is None:
+                        raise NotFound(f"session {session_id} has no system turn {index}", code="unknown_turn")
+                    if self._idle(sess, utcnow()):
+                        self._finalize(s, sess, info, rt, None, "timeout")
+                    late = bool(sess.finalized or index != sess.turns - 1)
+                    repo.add(s, Appraisal(session_id=session_id, turn_index=index, feedback_id=body.feedback_id,
+                                          value=int(body.value), late=late))
+                    if not sess.finalized:
+                        sess.last_activity_at = utcnow()
+            except IntegrityError:
+                with self.db.read.begin() as s:
+                    done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
+                if done is None:
+                    raise
+                return {"index": done.turn_index, "value": done.value, "late": done.late}
+            except AppError:
+                raise
+            except BaseException:
+                rt.invalidate()
+                raise
+        self.metrics.appraisals.labels(str(late).lower()).inc()
+        return {"index": index, "value": int(body.value), "late": late}
+
+    def end(self, session_id: str, body: EndCreate) -> dict:
+        """The participant's end-of-dialogue answers; ends the dialogue if it has not ended."""
+        cid = self._condition_of(session_id)
+        info = self.condition_info(cid)
+        rt = self.runtime(cid)
+        with self.session_lock(session_id), rt.lock:
+            try:
+                with self.db.write.begin() as s:
+                    sess = self._load(s, session_id)
+                    if sess.answered or repo.end_answer_of(s, session_id) is not None:
+                        raise Conflict("the session's end questions were already answered", code="already_answered")
+                    self._finalize(s, sess, info, rt, body.task_success, "timeout" if self._idle(sess, utcnow()) else "user")
+                    repo.add(s, EndAnswer(session_id=session_id, task_success=body.task_success, rating=body.rating,
+                                          comment=body.comment))
+                    sess.answered = True
+                    sess.completion_code = completion_code()
+                    out = {"session_id": session_id, "ended": True, "success": sess.success,
+                           "completion_code": sess.completion_code}
+            except AppError:
+                raise
+            except BaseException:
+                rt.invalidate()
+                raise
+        return out
+
+    def transcript(self, session_id: str) -> dict:
+        """The dialogue so far, for a reloaded page (an idle session is expired on access)."""
+        cid = self._condition_of(session_id)
+        self.expire_if_idle(session_id, cid)
+        with self.db.read.begin() as s:
+            sess = self._load(s, session_id, lock=False)
+            turns = repo.turns_of(s, session_id)
+            last: dict[int, int] = {}
+            for a in repo.appraisals_of(s, session_id):
+                last[a.turn_index] = a.value
+            return {
+                "session_id": sess.id, "condition": self._by_id[sess.condition_id].config.name,
+                "scenario": sess.scenario, "ended": sess.ended, "ended_by": sess.ended_by, "answered": sess.answered,
+                "completion_code": sess.completion_code, "expired": sess.expired,
+                "turns": [{"index": t.index,
+                           "user": None if t.index == 0 else {"text": t.user_text,
+                                                              "nbest": t.user_nbest if t.input_kind == "nbest" else None},
+                           "system": {"text": t.system_text, "act": t.system_act}, "appraisal": last.get(t.index)}
+                          for t in turns]}
+
+    def expire_if_idle(self, session_id: str, cid: int | None = None) -> bool:
+        """Finalise the session as a failure if it is past the idle timeout; True if this call did it."""
+        cid = self._condition_of(session_id) if cid is None else cid
+        info = self.condition_info(cid)
+        with self.db.read.begin() as s:
+            sess = repo.get_session(s, session_id)
+            if sess is None or not self._idle(sess, utcnow()):
+                return False
+        rt = self.runtime(cid)
+        with self.session_lock(session_id), rt.lock:
+            try:
+                with self.db.write.begin() as s:
+                    sess = self._load(s, session_id)
+                    if not self._idle(sess, utcnow()):
+                        return False
+                    self._finalize(s, sess, info, rt, None, "timeout")
+            except BaseException:
+                rt.invalidate()
+                raise
+        return True
+
+    def sweep(self) -> int:
+        """Expire every idle session of this trial; returns how many were expired."""
+        before = utcnow() - timedelta(seconds=self.idle_timeout_s)
+        with self.db.read.begin() as s:
+            ids = repo.expired_session_ids(s, before, limit=1000)
+        n = 0
+        for sid in ids:
+            try:
+                n += self.expire_if_idle(sid)
+            except NotFound:
+                continue
+        return n
+
+
+def _finite(x: Any) -> bool:
+    try:
+        return x is not None and float(x) == float(x) and abs(float(x)) != float("inf")
+    except (TypeError, ValueError):
+        return False
+
+
+def _reply(t: Turn) -> dict:
+    return {"index": t.index, "text": t.system_text, "act": t.system_act, "ended": bool(t.ended)}
+
+
+def _history(t: Turn, nxt: Turn) -> dict:
+    return {"reward": t.reward, "appraisal": t.appraisal, "features": t.features, "next_features": nxt.features,
+            "terminal": False, "action": t.action_index, "next_action": nxt.action_index}
