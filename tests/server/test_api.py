@@ -1,0 +1,131 @@
+"""The participant API of docs/api.md: happy paths, idempotent retries, the transcript."""
+
+from __future__ import annotations
+
+from conftest import ADMIN, rate, say, start
+
+
+def test_trial_public_face(client):
+    r = client.get("/api/v1/trial")
+    assert r.status_code == 200
+    t = r.json()
+    assert t["trial_id"] == "towninfo-demo" and t["domain"] == "towninfo"
+    assert set(t["conditions"]) == {"baseline", "social"}
+    assert t["consent"]["version"] == "1" and t["consent"]["text"]
+    assert t["limits"]["max_text_chars"] > 0 and t["limits"]["idle_timeout_s"] > 0
+
+
+def test_session_starts_with_a_greeting_and_a_scenario(client):
+    s = start(client, participant_id="worker-42")
+    assert s["condition"] in ("baseline", "social")
+    assert s["participant_id"].startswith("p-") and "worker-42" not in s["participant_id"]
+    assert s["turn"]["index"] == 0 and s["turn"]["text"] and s["turn"]["act"].startswith("hello")
+    assert s["scenario"]["id"] and s["scenario"]["constraints"]["type"] in ("restaurant", "bar", "hotel")
+    assert s["ended"] is False
+
+
+def test_same_participant_gets_the_same_pseudonym(client):
+    a = start(client, participant_id="worker-7")
+    b = start(client, participant_id="worker-7")
+    c = start(client, participant_id="worker-8")
+    assert a["participant_id"] == b["participant_id"] != c["participant_id"]
+
+
+def test_named_condition_and_scenario_are_used(client):
+    s = start(client, condition="baseline", scenario_id="s4")
+    assert s["condition"] == "baseline" and s["scenario"]["id"] == "s4"
+
+
+def test_balanced_randomisation(client):
+    names = [start(client)["condition"] for _ in range(6)]
+    assert names.count("baseline") == names.count("social") == 3
+
+
+def test_dialogue_with_acts_and_text(client):
+    s = start(client, scenario_id="s1")
+    sid = s["session_id"]
+    r = say(client, sid, "t1", acts="inform(type=restaurant,food=chinese,pricerange=cheap)")
+    assert r.status_code == 200, r.text
+    assert r.json()["index"] == 1 and r.json()["text"] and r.json()["act"]
+    r = say(client, sid, "t2", text="what is the phone number")
+    assert r.status_code == 200, r.text
+    assert r.json()["index"] == 2
+    r = client.post(f"/api/v1/sessions/{sid}/turns",
+                    json={"turn_id": "t3", "nbest": [{"transcript": "thank you", "confidence": 0.7},
+                                                      {"transcript": "thank you goodbye", "confidence": 0.2}]})
+    assert r.status_code == 200, r.text
+    assert r.json()["index"] == 3
+
+
+def test_retried_turn_returns_the_stored_reply_and_writes_nothing(client):
+    sid = start(client)["session_id"]
+    first = say(client, sid, "same", acts="inform(type=bar)")
+    again = say(client, sid, "same", acts="inform(type=hotel)")
+    assert first.status_code == again.status_code == 200
+    assert first.json() == again.json()
+    log = client.get(f"/api/v1/admin/sessions/{sid}", headers=ADMIN).json()
+    assert [t["index"] for t in log["turns"]] == [0, 1]
+    assert log["turns"][1]["user_nbest"][0]["acts"] == "inform(type=bar)"
+
+
+def test_appraisal_on_time_late_and_retried(client):
+    sid = start(client)["session_id"]
+    r = rate(client, sid, 0, "f1", 1)
+    assert r.status_code == 200 and r.json() == {"index": 0, "value": 1, "late": False}
+    assert rate(client, sid, 0, "f2", -1).json()["late"] is False
+    say(client, sid, "t1", acts="inform(type=restaurant)")
+    assert rate(client, sid, 0, "f3", 1).json()["late"] is True
+    again = rate(client, sid, 0, "f1", -1)
+    assert again.json() == {"index": 0, "value": 1, "late": False}
+    log = client.get(f"/api/v1/admin/sessions/{sid}", headers=ADMIN).json()
+    clicks = log["turns"][0]["appraisals"]
+    assert [(c["feedback_id"], c["value"], c["late"]) for c in clicks] == [("f1", 1, False), ("f2", -1, False),
+                                                                          ("f3", 1, True)]
+    assert log["turns"][0]["appraisal"] == -1
+
+
+def test_end_returns_a_completion_code_and_the_transcript_shows_it(client):
+    sid = start(client, scenario_id="s1")["session_id"]
+    say(client, sid, "t1", acts="inform(type=restaurant,food=chinese,pricerange=cheap)")
+    rate(client, sid, 1, "f1", 1)
+    r = client.post(f"/api/v1/sessions/{sid}/end", json={"task_success": True, "rating": 4, "comment": "ok"})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["ended"] is True and body["success"] in (True, False)
+    assert body["completion_code"].startswith("SDM-")
+    t = client.get(f"/api/v1/sessions/{sid}").json()
+    assert t["ended"] is True and t["answered"] is True and t["completion_code"] == body["completion_code"]
+    assert [x["index"] for x in t["turns"]] == [0, 1]
+    assert t["turns"][0]["user"] is None and t["turns"][1]["user"]["text"] is None
+    assert t["turns"][1]["appraisal"] == 1
+
+
+def test_objective_success_on_a_scenario(client):
+    sid = start(client, scenario_id="s1", condition="baseline")["session_id"]
+    for i, acts in enumerate(["inform(type=restaurant,food=chinese,pricerange=cheap)", "request(phone)",
+                              "request(phone)", "request(phone)"]):
+        if say(client, sid, f"t{i}", acts=acts).json()["ended"]:
+            break
+    log = client.get(f"/api/v1/admin/sessions/{sid}", headers=ADMIN).json()
+    acts = [t["system_act"] for t in log["turns"]]
+    from dm_core.domain import load_domain
+    from dm_core.simulation import Goal, task_success
+
+    expected = task_success(Goal({"type": "restaurant", "food": "chinese", "pricerange": "cheap"}, ["phone"]),
+                            load_domain("towninfo"), acts)
+    end = client.post(f"/api/v1/sessions/{sid}/end", json={"task_success": not expected}).json()
+    assert end["success"] is expected
+
+
+def test_health_and_metrics(client):
+    assert client.get("/healthz").json() == {"status": "ok", "database": "ok"}
+    sid = start(client)["session_id"]
+    say(client, sid, "t1", acts="inform(type=bar)")
+    m = client.get("/metrics")
+    assert m.status_code == 200
+    assert "socialdm_turns_total" in m.text and "socialdm_turn_latency_seconds_bucket" in m.text
+
+
+def test_openapi_is_served(client):
+    spec = client.get("/openapi.json").json()
+    assert "/api/v1/sessions/{session_id}/turns" in spec["paths"]

@@ -1,0 +1,131 @@
+"""Every error status of docs/api.md, each with the JSON error body."""
+
+from __future__ import annotations
+
+from datetime import timedelta
+
+import pytest
+
+from conftest import ADMIN, say, start
+from server.models import DialogueSession
+
+
+def error(r, status: int) -> dict:
+    assert r.status_code == status, r.text
+    body = r.json()["error"]
+    assert body["code"] and body["message"]
+    return body
+
+
+def test_unknown_session_and_turn_are_404(client):
+    error(say(client, "nope", "t1", acts="inform(type=bar)"), 404)
+    error(client.get("/api/v1/sessions/nope"), 404)
+    sid = start(client)["session_id"]
+    error(client.post(f"/api/v1/sessions/{sid}/turns/5/appraisal", json={"feedback_id": "f", "value": 1}), 404)
+    error(client.get("/api/v1/no-such-route"), 404)
+
+
+@pytest.mark.parametrize("body", [
+    {"text": "hello"},
+    {"turn_id": "t", "text": "hi", "acts": [{"acts": "hello()", "score": 1.0}]},
+    {"turn_id": "t"},
+    {"turn_id": "t", "nbest": []},
+    {"turn_id": "t", "nbest": [{"transcript": "hi", "confidence": 2.0}]},
+    {"turn_id": "t", "acts": [{"acts": "inform(food=", "score": 0.5}]},
+    {"turn_id": "t", "acts": [{"acts": "hello()", "score": 0.7}, {"acts": "bye()", "score": 0.7}]},
+    {"turn_id": "", "text": "hi"},
+    {"turn_id": "t", "text": 5},
+    {"turn_id": "t", "text": "hi", "extra": 1},
+])
+def test_malformed_turns_are_422_and_change_nothing(client, body):
+    sid = start(client)["session_id"]
+    error(client.post(f"/api/v1/sessions/{sid}/turns", json=body), 422)
+    assert say(client, sid, "ok", acts="inform(type=bar)").json()["index"] == 1
+
+
+def test_non_json_body_is_422(client):
+    sid = start(client)["session_id"]
+    r = client.post(f"/api/v1/sessions/{sid}/turns", content=b"{not json", headers={"content-type": "application/json"})
+    error(r, 422)
+
+
+def test_bad_appraisal_values_are_422(client):
+    sid = start(client)["session_id"]
+    for v in (0, 2, "up", None):
+        error(client.post(f"/api/v1/sessions/{sid}/turns/0/appraisal", json={"feedback_id": "f", "value": v}), 422)
+
+
+def test_consent_is_required(client):
+    error(client.post("/api/v1/sessions", json={}), 422)
+    error(client.post("/api/v1/sessions", json={"consent_version": "0"}), 422)
+    error(client.post("/api/v1/sessions", json={"consent_version": "1", "condition": "nope"}), 422)
+    error(client.post("/api/v1/sessions", json={"consent_version": "1", "scenario_id": "nope"}), 422)
+
+
+def test_too_long_text_and_nbest_are_413(client):
+    sid = start(client)["session_id"]
+    limit = client.get("/api/v1/trial").json()["limits"]
+    error(say(client, sid, "t1", text="a" * (limit["max_text_chars"] + 1)), 413)
+    many = [{"transcript": "hi", "confidence": 0.05} for _ in range(limit["max_nbest"] + 1)]
+    error(client.post(f"/api/v1/sessions/{sid}/turns", json={"turn_id": "t2", "nbest": many}), 413)
+
+
+def test_body_over_the_limit_is_413(make_client):
+    c = make_client(max_body_bytes=2000)
+    sid = start(c)["session_id"]
+    body = error(c.post(f"/api/v1/sessions/{sid}/turns", json={"turn_id": "t", "text": "x" * 5000}), 413)
+    assert body["code"] == "body_too_large"
+
+
+def test_turn_after_the_end_is_409_and_answering_twice_is_409(client):
+    sid = start(client)["session_id"]
+    assert client.post(f"/api/v1/sessions/{sid}/end", json={}).status_code == 200
+    error(say(client, sid, "t1", acts="inform(type=bar)"), 409)
+    error(client.post(f"/api/v1/sessions/{sid}/end", json={"rating": 3}), 409)
+
+
+def test_turn_after_system_bye_is_409_but_its_retry_is_not(client):
+    sid = start(client)["session_id"]
+    r = say(client, sid, "bye", acts="bye()")
+    assert r.json()["ended"] is True
+    error(say(client, sid, "after", acts="hello()"), 409)
+    assert say(client, sid, "bye", acts="bye()").json() == r.json()
+
+
+def test_idle_session_is_410_and_counted_as_failure(client):
+    svc = client.app.state.trials
+    sid = start(client)["session_id"]
+    with svc.db.write.begin() as s:
+        sess = s.get(DialogueSession, sid)
+        sess.last_activity_at = sess.last_activity_at - timedelta(seconds=svc.idle_timeout_s + 5)
+    error(say(client, sid, "t1", acts="inform(type=bar)"), 410)
+    error(say(client, sid, "t2", acts="inform(type=bar)"), 410)
+    t = client.get(f"/api/v1/sessions/{sid}").json()
+    assert t["expired"] is True and t["ended_by"] == "timeout"
+    row = client.get(f"/api/v1/admin/sessions/{sid}", headers=ADMIN).json()
+    assert row["success"] is False
+
+
+def test_rate_limit_is_429(make_client):
+    c = make_client(rate_limit_per_minute=3)
+    codes = [c.get("/api/v1/trial").status_code for _ in range(5)]
+    assert codes[:3] == [200, 200, 200] and codes[3] == 429
+    r = c.get("/api/v1/trial")
+    error(r, 429)
+    assert "retry-after" in {k.lower() for k in r.headers}
+
+
+@pytest.mark.parametrize("path", ["/api/v1/admin/trials", "/api/v1/admin/conditions", "/api/v1/admin/sessions",
+                                  "/api/v1/admin/export", "/api/v1/admin/export/manifest"])
+def test_admin_needs_the_token(client, path):
+    assert error(client.get(path), 401)["code"] == "missing_token"
+    assert error(client.get(path, headers={"Authorization": "Bearer wrong"}), 403)["code"] == "wrong_token"
+    assert error(client.get(path, headers={"Authorization": "Basic abc"}), 401)
+    assert client.get(path, headers=ADMIN).status_code == 200
+
+
+def test_admin_unknowns_are_404(client):
+    error(client.get("/api/v1/admin/conditions/999/metrics", headers=ADMIN), 404)
+    error(client.get("/api/v1/admin/sessions/nope", headers=ADMIN), 404)
+    error(client.post("/api/v1/admin/conditions/1/rollback", json={"snapshot_id": 999}, headers=ADMIN), 404)
+    error(client.get("/api/v1/admin/export?format=xls", headers=ADMIN), 422)
