@@ -20,7 +20,9 @@ from typing import Any
 import numpy as np
 
 from dm_core.domain import DONTCARE, Domain
-from dm_core.summary.goal import has_constraint, pending_requests, top_two, unconfirmed, unfilled_slots, venue_in_focus
+from dm_core.summary.goal import (
+    goal_of, has_constraint, pending_requests, spoken, top_two, unconfirmed, unfilled_slots, venue_in_focus,
+)
 
 SUMMARY_ACTIONS = ("greet", "request", "confreq", "confirm", "select", "offer", "offeralt", "inform", "reqmore", "bye")
 ACTION_INDEX = {a: i for i, a in enumerate(SUMMARY_ACTIONS)}
@@ -38,19 +40,18 @@ def action_index(action: str | int) -> int:
 
 
 def select_slot(h1: Any, h2: Any) -> str | None:
-    """The one slot whose (non-dontcare) values differ between h1 and h2, or None."""
+    """The one slot the user spoke about whose (non-dontcare) values differ between h1 and h2, or None."""
     if h1 is None or h2 is None or h2.prob <= 0:
         return None
     diff = [s for s, v in h1.goal.items()
-            if s in h2.goal and v != h2.goal[s] and DONTCARE not in (v, h2.goal[s])]
+            if s in h2.goal and v != h2.goal[s] and DONTCARE not in (v, h2.goal[s]) and (spoken(h1, s) or spoken(h2, s))]
     return diff[0] if len(diff) == 1 else None
 
 
 def action_mask(state: Any, belief: Any, domain: Domain) -> np.ndarray:
     """Boolean mask over SUMMARY_ACTIONS (see the module docstring for the rules)."""
     h1, h2 = top_two(belief)
-    goal = dict(h1.goal) if h1 is not None else {}
-    unfilled = bool(unfilled_slots(goal, domain))
+    unfilled = bool(unfilled_slots(goal_of(h1, domain), domain))
     to_confirm = bool(unconfirmed(h1))
     focus = venue_in_focus(belief, domain) is not None
     allowed = {
@@ -59,7 +60,7 @@ def action_mask(state: Any, belief: Any, domain: Domain) -> np.ndarray:
         "confreq": unfilled and to_confirm,
         "confirm": to_confirm,
         "select": select_slot(h1, h2) is not None,
-        "offer": has_constraint(h1),
+        "offer": has_constraint(h1, domain),
         "offeralt": bool(belief.offered) or bool(belief.offered_history),
         "inform": focus and bool(pending_requests(belief)),
         "reqmore": focus,

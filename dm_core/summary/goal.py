@@ -8,6 +8,7 @@ from typing import Any, Mapping
 from dm_core.domain import DONTCARE, Domain, VenueDB
 
 REQUEST_THRESHOLD = 0.4
+SPOKEN = ("informed", "grounded", "denied")
 
 
 def top_two(belief: Any) -> tuple[Any | None, Any | None]:
@@ -16,17 +17,32 @@ def top_two(belief: Any) -> tuple[Any | None, Any | None]:
     return (hyps[0] if hyps else None, hyps[1] if len(hyps) > 1 else None)
 
 
-def goal_of(h: Any | None) -> dict[str, str]:
-    return dict(h.goal) if h is not None else {}
+def spoken(h: Any, slot: str) -> bool:
+    """Whether the user has spoken about the slot in this hypothesis (informed, grounded or denied)."""
+    return h.grounding.get(slot, "informed") in SPOKEN
 
 
-def excluded_of(h: Any | None) -> dict[str, frozenset[str]]:
-    return dict(h.excluded) if h is not None else {}
+def goal_of(h: Any | None, domain: Domain) -> dict[str, str]:
+    """The user's side of h's goal: values the user gave, plus the entity type if the partition fixes it.
+
+    Values a partition holds only because a system act split on them (an offer, a select) are not the
+    user's constraints and are left out.
+    """
+    if h is None:
+        return {}
+    return {s: v for s, v in h.goal.items() if s == domain.entity_slot or spoken(h, s)}
 
 
-def has_constraint(h: Any | None) -> bool:
-    """Whether the hypothesis fixes or rules out any value yet."""
-    return bool(goal_of(h)) or any(excluded_of(h).values())
+def excluded_of(h: Any | None, domain: Domain) -> dict[str, frozenset[str]]:
+    """The values the user ruled out in h (excluded values from system splits left out)."""
+    if h is None:
+        return {}
+    return {s: frozenset(v) for s, v in h.excluded.items() if v and spoken(h, s)}
+
+
+def has_constraint(h: Any | None, domain: Domain) -> bool:
+    """Whether the user has fixed or ruled out any value yet in h."""
+    return bool(goal_of(h, domain)) or bool(excluded_of(h, domain))
 
 
 def applicable_slots(goal: Mapping[str, str], domain: Domain) -> tuple[str, ...]:
@@ -43,25 +59,24 @@ def unfilled_slots(goal: Mapping[str, str], domain: Domain) -> tuple[str, ...]:
 
 
 def unconfirmed(h: Any | None) -> tuple[str, ...]:
-    """Slots whose value the hypothesis holds but the user has not yet grounded."""
+    """Slots whose value the user informed in h and has not yet grounded."""
     if h is None:
         return ()
-    return tuple(s for s, v in h.goal.items()
-                 if v != DONTCARE and h.grounding.get(s, "informed") != "grounded")
+    return tuple(s for s, v in h.goal.items() if v != DONTCARE and h.grounding.get(s, "informed") == "informed")
 
 
 def matching_mask(h: Any | None, domain: Domain) -> int:
-    """Bitset of the venues that meet the hypothesis' goal and avoid its excluded values."""
-    return domain.db.mask(goal_of(h), excluded_of(h))
+    """Bitset of the venues that meet the user's goal in h and avoid the values the user ruled out."""
+    return domain.db.mask(goal_of(h, domain), excluded_of(h, domain))
 
 
-def venue_matches(venue: Mapping[str, str] | None, h: Any | None) -> bool:
-    """Whether a venue meets the goal of h and has none of its excluded values."""
+def venue_matches(venue: Mapping[str, str] | None, h: Any | None, domain: Domain) -> bool:
+    """Whether a venue meets the user's goal in h and has none of the values the user ruled out."""
     if venue is None:
         return False
-    if not VenueDB.matches(venue, goal_of(h)):
+    if not VenueDB.matches(venue, goal_of(h, domain)):
         return False
-    return not any(venue.get(s) in vals for s, vals in excluded_of(h).items())
+    return not any(venue.get(s) in vals for s, vals in excluded_of(h, domain).items())
 
 
 def pending_requests(belief: Any) -> list[str]:

@@ -35,7 +35,7 @@ def _safe(value: Any) -> str:
 
 def next_slot(h: Any, domain: Domain) -> str | None:
     """The slot to ask next: the entity slot if unfilled, else the one that splits the matches most."""
-    goal = goal_of(h)
+    goal = goal_of(h, domain)
     slots = unfilled_slots(goal, domain)
     if not slots:
         return None
@@ -79,7 +79,7 @@ def _confreq(h: Any, belief: Any, domain: Domain) -> str:
 
 
 def _offer(h: Any, belief: Any, domain: Domain, alternative: bool) -> str:
-    goal = goal_of(h)
+    goal = goal_of(h, domain)
     matches = domain.db.indices(matching_mask(h, domain))
     seen = set(belief.offered_history or ())
     if belief.offered:
@@ -98,7 +98,7 @@ def _inform(h: Any, belief: Any, domain: Domain) -> str:
     items = [Item("name", _safe(venue["name"]))]
     items += [Item(s, _safe(venue.get(s, "none"))) for s in dict.fromkeys(slots) if s != "name"]
     if len(items) == 1:
-        items += [Item(s, _safe(venue[s])) for s in domain.informable if s in venue and s in goal_of(h)]
+        items += [Item(s, _safe(venue[s])) for s in domain.informable if s in venue and s in goal_of(h, domain)]
     return str(Act("inform", tuple(items)))
 
 

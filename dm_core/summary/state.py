@@ -59,7 +59,7 @@ def uact_type(user_act: str | None) -> str:
 
 
 def _p_status(h: Any, domain: Domain) -> str:
-    if not has_constraint(h):
+    if not has_constraint(h, domain):
         return "initial"
     n = bin(matching_mask(h, domain)).count("1")
     return "none" if n == 0 else "unique" if n == 1 else "group"
@@ -80,7 +80,7 @@ def _h_status(h: Any, belief: Any, domain: Domain, p_status: str, uact: str, pen
     if not belief.offered or belief.offered == "none":
         return "supported"
     venue = venue_in_focus(belief, domain)
-    if not venue_matches(venue, h) or uact == "reqalts" or (uact == "negate" and _offer_was_last(belief)):
+    if not venue_matches(venue, h, domain) or uact == "reqalts" or (uact == "negate" and _offer_was_last(belief)):
         return "rejected"
     if pending:
         return "accepted"
@@ -92,7 +92,7 @@ def _h_status(h: Any, belief: Any, domain: Domain, p_status: str, uact: str, pen
 def summarise(belief: Any, domain: Domain) -> SummaryState:
     """Map a HIS belief to its summary state (deterministic)."""
     h1, h2 = top_two(belief)
-    uact = uact_type(h1.last_user_act if h1 is not None else "")
+    uact = uact_type(h1.last_user_act if h1 is not None and belief.turn > 0 else "")
     pending = bool(pending_requests(belief))
     p_status = _p_status(h1, domain)
     return SummaryState(

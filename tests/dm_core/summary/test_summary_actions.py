@@ -1,0 +1,72 @@
+import numpy as np
+
+from dm_core.belief import HISBelief
+from dm_core.summary import SUMMARY_ACTIONS, action_index, action_mask, summarise
+
+from test_summary_state import OFFER, SOUTH_CHINESE
+
+
+def _allowed(belief, domain):
+    mask = action_mask(summarise(belief, domain), belief, domain)
+    assert mask.dtype == bool and mask.shape == (len(SUMMARY_ACTIONS),) and mask[action_index("bye")]
+    return {a for a, ok in zip(SUMMARY_ACTIONS, mask) if ok}
+
+
+def test_start_allows_greet_only_then_never(towninfo, driven):
+    assert _allowed(HISBelief(towninfo), towninfo) == {"greet", "request", "bye"}
+    assert "greet" not in _allowed(driven(towninfo, SOUTH_CHINESE[:1]), towninfo)
+
+
+def test_confirm_needs_an_ungrounded_value(towninfo, driven):
+    b = driven(towninfo, [("hello()", [("null()", 0.9)])])
+    assert not {"confirm", "confreq", "offer"} & _allowed(b, towninfo)
+    b = driven(towninfo, SOUTH_CHINESE[:1])
+    assert {"confirm", "confreq", "offer", "request"} <= _allowed(b, towninfo)
+
+
+def test_request_and_confreq_need_an_unfilled_slot(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE + [("request(near)", [("inform(near=dontcare)", 0.9)])])
+    allowed = _allowed(b, towninfo)
+    assert "request" not in allowed and "confreq" not in allowed
+    assert "confirm" in allowed
+
+
+def test_select_needs_two_values_of_one_slot(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE[:1])
+    assert "select" not in _allowed(b, towninfo)
+    b.observe_system_act("request(area)")
+    b.update(None, [("inform(area=north)", 0.45), ("inform(area=south)", 0.45)])
+    assert "select" in _allowed(b, towninfo)
+
+
+def test_offer_related_actions_follow_the_offer(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE)
+    allowed = _allowed(b, towninfo)
+    assert "offer" in allowed and not {"offeralt", "inform", "reqmore"} & allowed
+    b.observe_system_act(OFFER)
+    b.update(None, [("affirm()", 0.9)])
+    allowed = _allowed(b, towninfo)
+    assert {"offeralt", "reqmore"} <= allowed and "inform" not in allowed
+    b.observe_system_act("reqmore()")
+    b.update(None, [("request(phone)", 0.9)])
+    assert "inform" in _allowed(b, towninfo)
+
+
+def test_no_match_offer_allows_offeralt_but_not_inform(towninfo, driven):
+    b = driven(towninfo, [("hello()", [("inform(type=hotel)", 0.9)]), ("request(pricerange)", [("inform(pricerange=free)", 0.9)])])
+    b.observe_system_act("inform(name=none,type=hotel,pricerange=free)")
+    b.update(None, [("request(phone)", 0.9)])
+    allowed = _allowed(b, towninfo)
+    assert "offeralt" in allowed and "inform" not in allowed and "reqmore" not in allowed
+
+
+def test_some_action_is_always_allowed(towninfo, camrest, driven):
+    rng = np.random.default_rng(3)
+    for domain in (towninfo, camrest):
+        b = HISBelief(domain)
+        for _ in range(8):
+            slot = str(rng.choice(list(domain.informable)))
+            value = str(rng.choice(domain.values(slot)))
+            b.observe_system_act("request(area)")
+            b.update(None, [(f"inform({slot}={value})", float(rng.uniform(0.2, 0.9)))])
+            assert _allowed(b, domain)

@@ -1,0 +1,126 @@
+import math
+
+import pytest
+
+from dm_core import acts
+from dm_core.belief import HISBelief
+from dm_core.summary import SUMMARY_ACTIONS, master_act
+
+from test_summary_state import OFFER, SOUTH_CHINESE
+
+
+def _entropy(domain, slot, constraints):
+    counts = domain.db.value_counts(slot, domain.db.mask(constraints))
+    n = sum(counts.values())
+    return -sum(c / n * math.log(c / n) for c in counts.values())
+
+
+def _act(text):
+    (a,) = acts.parse(text)
+    return a
+
+
+def test_fixed_acts(towninfo):
+    b = HISBelief(towninfo)
+    assert master_act("greet", b, towninfo) == "hello()"
+    assert master_act("bye", b, towninfo) == "bye()"
+    assert master_act("reqmore", b, towninfo) == "reqmore()"
+    with pytest.raises(ValueError):
+        master_act("dance", b, towninfo)
+
+
+def test_request_asks_the_entity_type_first_then_the_best_split(towninfo, camrest, driven):
+    assert master_act("request", HISBelief(towninfo), towninfo) == "request(type)"
+    b = driven(towninfo, SOUTH_CHINESE[:1])
+    slot = _act(master_act("request", b, towninfo)).bare_slots()[0]
+    options = towninfo.slots_for("restaurant")
+    assert slot in options
+    assert _entropy(towninfo, slot, {"type": "restaurant"}) == max(
+        _entropy(towninfo, s, {"type": "restaurant"}) for s in options)
+    slot = _act(master_act("request", HISBelief(camrest), camrest)).bare_slots()[0]
+    assert _entropy(camrest, slot, {}) == max(_entropy(camrest, s, {}) for s in camrest.informable)
+
+
+def test_confreq_confirms_new_values_and_asks_an_unfilled_slot(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE[:1] + [("request(food)", [("inform(food=chinese)", 0.9)])])
+    a = _act(master_act("confreq", b, towninfo))
+    assert a.type == "confreq"
+    assert dict(a.pairs()) == {"type": "restaurant", "food": "chinese"}
+    (slot,) = a.bare_slots()
+    assert slot in towninfo.slots_for("restaurant") and slot != "food"
+
+
+def test_confirm_picks_the_least_certain_value(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE[:2] + [("request(area)", [("inform(area=south)", 0.5)])])
+    a = _act(master_act("confirm", b, towninfo))
+    assert a.type == "confirm" and len(a.pairs()) == 1
+    slot, value = a.pairs()[0]
+
+    def marginal(s, v):
+        return sum(p for g, _, p in b.partitions() if g.get(s) == v)
+
+    goal = b.hypotheses(1)[0].goal
+    assert goal[slot] == value
+    assert all(marginal(slot, value) <= marginal(s, v) for s, v in goal.items() if s in ("food", "area"))
+
+
+def test_select_offers_the_two_values(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE[:1] + [("request(area)", [("inform(area=north)", 0.45), ("inform(area=south)", 0.45)])])
+    assert master_act("select", b, towninfo) == "select(area=north,area=south)"
+
+
+def test_offer_names_the_first_matching_venue_with_the_constraints(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE)
+    a = _act(master_act("offer", b, towninfo))
+    constraints = dict(a.pairs())
+    name = constraints.pop("name")
+    assert constraints == {"type": "restaurant", "area": "south", "food": "chinese", "pricerange": "cheap"}
+    assert name == towninfo.db.query(constraints)[0]["name"]
+    assert master_act("offer", b, towninfo) == str(a)
+
+
+def test_offeralt_moves_on_to_a_venue_not_offered_yet(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE[:2])
+    matching = [v["name"] for v in towninfo.db.query({"type": "restaurant", "food": "chinese"})]
+    offered = []
+    for action in ["offer"] + ["offeralt"] * (len(matching) - 1):
+        act = master_act(action, b, towninfo)
+        name = _act(act).value_of("name")
+        assert name in matching and name not in offered
+        offered.append(name)
+        b.observe_system_act(act)
+        b.update(None, [("reqalts()", 0.9)])
+    assert _act(master_act("offeralt", b, towninfo)).value_of("name") == "none"
+
+
+def test_offer_without_a_match_says_none(towninfo, driven):
+    b = driven(towninfo, [("hello()", [("inform(type=hotel)", 0.9)]), ("request(stars)", [("inform(stars=5)", 0.9)]),
+                          ("request(pricerange)", [("inform(pricerange=free)", 0.9)])])
+    assert towninfo.db.count({"type": "hotel", "stars": "5", "pricerange": "free"}) == 0
+    assert master_act("offer", b, towninfo) == "inform(type=hotel,name=none,pricerange=free,stars=5)"
+
+
+def test_inform_gives_the_requested_attributes_of_the_venue_in_focus(towninfo, camrest, driven):
+    b = driven(towninfo, SOUTH_CHINESE)
+    b.observe_system_act(OFFER)
+    b.update(None, [("request(phone)|request(addr)", 0.9)])
+    venue = towninfo.db.by_name("the little wok")
+    a = _act(master_act("inform", b, towninfo))
+    assert dict(a.pairs()) == {"name": "the little wok", "phone": venue["phone"], "addr": venue["addr"]}
+
+    b = driven(camrest, [("hello()", [("inform(food=chinese,area=centre,pricerange=cheap)", 0.9)])])
+    name = camrest.db.query({"food": "chinese", "area": "centre", "pricerange": "cheap"})[0]["name"]
+    b.observe_system_act(f"inform(name={name},food=chinese)")
+    b.update(None, [("request(postcode)", 0.9)])
+    a = _act(master_act("inform", b, camrest))
+    assert a.value_of("name") == name and a.value_of("postcode")
+    assert acts.canonical(str(a)) == str(a)
+
+
+def test_every_action_maps_to_a_canonical_system_act(towninfo, camrest, driven):
+    for domain, turns in ((towninfo, SOUTH_CHINESE), (camrest, [("hello()", [("inform(food=indian)", 0.8)])])):
+        b = driven(domain, turns)
+        for action in SUMMARY_ACTIONS:
+            text = master_act(action, b, domain)
+            assert acts.canonical(text) == text
+            assert all(a.type in acts.SYSTEM_ACT_TYPES for a in acts.parse(text))
