@@ -196,7 +196,7 @@ class Phrases:
             if value.lower() in UNKNOWN_VALUES:
                 continue
             f = self.forms(slot, value)
-            o = self.order(slot)
+            o = self.order(slot) + (1000 if value == DONTCARE else 0)
             if "noun" in f:
                 noun = f["noun"]
             if "pre" in f:
