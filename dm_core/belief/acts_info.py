@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 from dm_core import acts
@@ -30,6 +31,7 @@ class SystemActInfo:
         return self.confirmed + tuple(i for i in self.implicit if i not in self.confirmed)
 
 
+@functools.lru_cache(maxsize=4096)
 def read_system_act(text: str | None) -> SystemActInfo:
     """Parse a system act string (empty or None: no system act yet)."""
     if not text:
@@ -79,6 +81,7 @@ class UserActInfo:
     requests: tuple[str, ...]
 
 
+@functools.lru_cache(maxsize=4096)
 def read_user_act(text: str) -> UserActInfo:
     """Parse one user act hypothesis; ``negate(slot=w)`` is a negate plus an inform of w."""
     parsed = acts.parse(text)

@@ -25,6 +25,14 @@ NULL_ACT = "null()"
 _HARD_CAP = 4
 
 
+def _run_starts(sorted_keys: np.ndarray) -> np.ndarray:
+    """Start index of every run of equal values in a sorted array."""
+    change = np.empty(sorted_keys.size, dtype=bool)
+    change[:1] = True
+    np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=change[1:])
+    return np.flatnonzero(change)
+
+
 @dataclass(frozen=True)
 class Hypothesis:
     """One hypothesis: its probability, partition (goal and excluded values), last user act and grounding."""
@@ -64,6 +72,11 @@ class HISBelief:
         self.user_act_types: dict[str, float] = {}
         self._sys: SystemActInfo = read_system_act("")
         self._fresh = False
+        n_states = len(grounding.STATES)
+        if n_states ** n_slots > 2 ** 40:
+            raise ValueError("too many slots for the grounding-history key")
+        self._hist_weights = n_states ** np.arange(n_slots, dtype=np.int64)
+        self._hist_base = int(n_states ** n_slots)
 
     # --- the turn -----------------------------------------------------------------------------------
 
@@ -189,48 +202,36 @@ class HISBelief:
 
     def _finish(self, part: np.ndarray, hist: np.ndarray, mass: np.ndarray, uact: np.ndarray) -> None:
         """Merge, cap and recombine the hypotheses (part, hist, mass, uact) and keep them, best first."""
-        n_parts = len(self.parts)
-        pmass = np.bincount(part, weights=mass, minlength=n_parts)
-        empty = self.parts.prior() <= 0.0
-        if empty.any():
-            owner = self._drop_partitions(~empty)
-            part, pmass = owner[part], pmass[~empty]
-            keep = part >= 0
-            part, hist, mass, uact = part[keep], hist[keep], mass[keep], uact[keep]
+        pmass = np.bincount(part, weights=mass, minlength=len(self.parts))
+        if self.parts.maybe_empty:
+            empty = self.parts.prior() <= 0.0
+            self.parts.maybe_empty = False
+            if empty.any():
+                owner = self.parts.drop(~empty)
+                part, pmass = owner[part], pmass[~empty]
+                keep = part >= 0
+                part, hist, mass, uact = part[keep], hist[keep], mass[keep], uact[keep]
         if len(self.parts) > self.config.max_partitions:
             part = self.parts.recombine(pmass, self.config.max_partitions)[part]
-        codes = hist.astype(np.int64) @ (5 ** np.arange(hist.shape[1], dtype=np.int64))
-        _, code_id = np.unique(codes, return_inverse=True)
-        key = part * (int(code_id.max()) + 1) + code_id.reshape(-1)
-        _, group = np.unique(key, return_inverse=True)
-        group = group.reshape(-1)
-        order = np.lexsort((-mass, group))
-        starts = np.flatnonzero(np.r_[True, group[order][1:] != group[order][:-1]])
+        key = part * self._hist_base + hist.astype(np.int64) @ self._hist_weights
+        order = np.lexsort((-mass, key))
+        starts = _run_starts(key[order])
         first = order[starts]
-        g_mass = np.bincount(group, weights=mass)
+        g_mass = np.add.reduceat(mass[order], starts)
         g_part = part[first]
-        cap = self.config.max_histories
         by_part = np.lexsort((-g_mass, g_part))
-        run_start = np.flatnonzero(np.r_[True, g_part[by_part][1:] != g_part[by_part][:-1]])
-        rank = np.arange(by_part.size) - np.repeat(run_start, np.diff(np.r_[run_start, by_part.size]))
-        head = by_part[np.repeat(run_start, np.diff(np.r_[run_start, by_part.size]))]
-        over = by_part[rank >= cap]
-        if over.size:
-            np.add.at(g_mass, head[rank >= cap], g_mass[over])
-        kept = by_part[rank < cap]
+        runs = _run_starts(g_part[by_part])
+        head = np.repeat(by_part[runs], np.diff(np.append(runs, by_part.size)))
+        rank = np.arange(by_part.size) - np.repeat(runs, np.diff(np.append(runs, by_part.size)))
+        over = rank >= self.config.max_histories
+        if over.any():
+            np.add.at(g_mass, head[over], g_mass[by_part[over]])
+        kept = by_part[~over]
         kept = kept[np.argsort(-g_mass[kept], kind="stable")]
-        total = g_mass[kept].sum()
         self._part = g_part[kept]
         self._hist = hist[first[kept]]
-        self._mass = g_mass[kept] / total
+        self._mass = g_mass[kept] / g_mass[kept].sum()
         self._uact = uact[first[kept]]
-
-    def _drop_partitions(self, keep: np.ndarray) -> np.ndarray:
-        owner = np.full(len(self.parts), -1, dtype=np.int64)
-        owner[keep] = np.arange(int(keep.sum()))
-        self.parts.fixed = self.parts.fixed[keep]
-        self.parts.excl = self.parts.excl[keep]
-        return owner
 
     # --- queries ------------------------------------------------------------------------------------
 
@@ -310,7 +311,7 @@ class HISBelief:
         slots = self.space.slots
         return {
             "version": 1, "domain": self.domain.name, "config": self.config.to_dict(),
-            "partitions": self.parts.to_list(),
+            "partitions": self.parts.to_dict(),
             "hypotheses": [{"partition": int(p), "mass": float(m), "last_user_act": str(u),
                             "grounding": {s: grounding.STATES[int(x)] for s, x in zip(slots, h) if x}}
                            for p, m, u, h in zip(self._part, self._mass, self._uact, self._hist)],
@@ -324,7 +325,7 @@ class HISBelief:
     def from_dict(cls, domain: Domain, d: Mapping[str, Any]) -> "HISBelief":
         """Rebuild a belief from to_dict(); the restored belief gives the same hypotheses."""
         b = cls(domain, BeliefConfig.from_dict(d.get("config")))
-        b.parts = PartitionSet.from_list(b.space, list(d["partitions"]))
+        b.parts = PartitionSet.from_dict(b.space, d["partitions"])
         hyps = list(d["hypotheses"])
         if not hyps:
             raise ValueError("a belief needs at least one hypothesis")

@@ -68,13 +68,21 @@ class SlotSpace:
 
 
 class PartitionSet:
-    """The current partitions of the user-goal space (a proper partition: disjoint, covering every goal)."""
+    """The current partitions of the user-goal space (a proper partition: disjoint, covering every goal).
 
-    def __init__(self, space: SlotSpace, fixed: np.ndarray | None = None, excl: np.ndarray | None = None) -> None:
+    The partitions are the leaves of the split tree: ``node[i]`` is leaf i's node and ``parent[n]`` the
+    node it was split from (-1 for the root), so that recombination only merges a split's two halves.
+    """
+
+    def __init__(self, space: SlotSpace, fixed: np.ndarray | None = None, excl: np.ndarray | None = None,
+                 node: np.ndarray | None = None, parent: np.ndarray | None = None) -> None:
         self.space = space
         n_slots = len(space.slots)
         self.fixed = np.full((1, n_slots), OPEN, dtype=np.int16) if fixed is None else fixed
         self.excl = np.zeros((1, space.width), dtype=bool) if excl is None else excl
+        self.node = np.zeros(len(self.fixed), dtype=np.int64) if node is None else node
+        self.parent = np.full(1, -1, dtype=np.int64) if parent is None else parent
+        self.maybe_empty = False
 
     def __len__(self) -> int:
         return self.fixed.shape[0]
@@ -132,8 +140,16 @@ class PartitionSet:
         child_excl[:, sp.columns(s)] = False
         self.excl[rows, sp.offsets[s] + v] = True
         start = len(self)
+        first = len(self.parent)
+        rest_nodes = np.arange(first, first + rows.size)
+        child_nodes = rest_nodes + rows.size
+        self.parent = np.concatenate([self.parent, self.node[rows], self.node[rows]])
+        self.node[rows] = rest_nodes
+        self.node = np.concatenate([self.node, child_nodes])
         self.fixed = np.concatenate([self.fixed, child_fixed])
         self.excl = np.concatenate([self.excl, child_excl])
+        if np.any(frac >= 1.0 - 1e-12):
+            self.maybe_empty = True
         return rows, np.arange(start, start + rows.size), np.minimum(frac, 1.0)
 
     def split(self, slot: str, value: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -204,15 +220,35 @@ class PartitionSet:
                     excluded[slot] = frozenset(sp.values[s][j] for j in ex)
         return goal, excluded
 
-    def to_list(self) -> list[dict]:
-        out = []
+    def _compact_tree(self) -> tuple[np.ndarray, np.ndarray]:
+        """The split tree renumbered to the nodes still on a path from a leaf to the root."""
+        live = np.zeros(len(self.parent), dtype=bool)
+        frontier = np.unique(self.node)
+        while frontier.size:
+            live[frontier] = True
+            frontier = self.parent[frontier]
+            frontier = np.unique(frontier[frontier >= 0])
+            frontier = frontier[~live[frontier]]
+        new_id = np.cumsum(live) - 1
+        parent = self.parent[live]
+        return new_id[self.node], np.where(parent >= 0, new_id[np.maximum(parent, 0)], -1)
+
+    def to_dict(self) -> dict:
+        node, parent = self._compact_tree()
+        leaves = []
         for i in range(len(self)):
             goal, excluded = self.describe(i)
-            out.append({"goal": goal, "excluded": {s: sorted(v) for s, v in excluded.items()}})
-        return out
+            leaves.append({"goal": goal, "excluded": {s: sorted(v) for s, v in excluded.items()},
+                           "node": int(node[i])})
+        return {"leaves": leaves, "parent": parent.tolist()}
 
     @classmethod
-    def from_list(cls, space: SlotSpace, items: list[dict]) -> "PartitionSet":
+    def from_dict(cls, space: SlotSpace, d: dict) -> "PartitionSet":
+        items = list(d["leaves"])
+        parent = np.array(d["parent"], dtype=np.int64)
+        node = np.array([int(item["node"]) for item in items], dtype=np.int64)
+        if node.size == 0 or node.min() < 0 or node.max() >= parent.size or parent.max() >= parent.size:
+            raise ValueError("the partition tree does not fit its leaves")
         fixed = np.full((len(items), len(space.slots)), OPEN, dtype=np.int16)
         excl = np.zeros((len(items), space.width), dtype=bool)
         for i, item in enumerate(items):
@@ -227,65 +263,62 @@ class PartitionSet:
                     if v is None:
                         raise ValueError(f"partition {i}: excluded {slot}={value} is not in the domain")
                     excl[i, space.offsets[space.slot_index[slot]] + v] = True
-        return cls(space, fixed, excl)
+        return cls(space, fixed, excl, node, parent)
 
     # --- recombination -------------------------------------------------------------------------------
 
-    def _slot_codes(self) -> np.ndarray:
-        """Integer code per (partition, slot): equal codes mean the same value set on that slot."""
-        sp = self.space
-        codes = np.empty(self.fixed.shape, dtype=np.int64)
-        for s in range(len(sp.slots)):
-            packed = np.packbits(self.excl[:, sp.columns(s)], axis=1)
-            _, inv = np.unique(packed, axis=0, return_inverse=True)
-            f = self.fixed[:, s].astype(np.int64)
-            codes[:, s] = np.where(f >= 0, f, len(sp.values[s]) + inv.reshape(-1))
-        return codes
+    def drop(self, keep: np.ndarray) -> np.ndarray:
+        """Remove the partitions not kept (empty ones); returns old index -> new index (-1 if dropped).
 
-    def _merge_pairs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Pairs (child, rest, slot) whose union is a partition: equal except on one slot, where the child
-        fixes a value v and the rest is open and excludes v (its parent before the split)."""
-        codes = self._slot_codes()
-        diff = codes[:, None, :] != codes[None, :, :]
-        ci, ri = np.nonzero(diff.sum(axis=2) == 1)
-        s = diff[ci, ri].argmax(axis=1)
-        fc = self.fixed[ci, s].astype(np.int64)
-        ok = (fc >= 0) & (self.fixed[ri, s] == OPEN)
-        ok[ok] &= self.excl[ri[ok], self.space.offsets[s[ok]] + fc[ok]]
-        return ci[ok], ri[ok], s[ok]
+        The sibling of a dropped leaf takes its parent's place in the tree: their union is the sibling.
+        """
+        for i in np.flatnonzero(~keep).tolist():
+            n = self.node[i]
+            siblings = np.flatnonzero(self.parent == self.parent[n])
+            other = siblings[siblings != n]
+            if other.size:
+                self.parent[other] = self.parent[self.parent[n]] if self.parent[n] >= 0 else -1
+        owner = np.full(len(self), -1, dtype=np.int64)
+        owner[keep] = np.arange(int(keep.sum()))
+        self.fixed, self.excl, self.node = self.fixed[keep], self.excl[keep], self.node[keep]
+        return owner
+
+    def sibling_pairs(self) -> tuple[np.ndarray, np.ndarray]:
+        """Leaf pairs (child, rest) that are the two halves of one split."""
+        par = self.parent[self.node]
+        order = np.argsort(par, kind="stable")
+        sp = par[order]
+        same = np.flatnonzero((sp[1:] == sp[:-1]) & (sp[1:] >= 0))
+        a, b = order[same], order[same + 1]
+        differs = self.fixed[a] != self.fixed[b]
+        s = differs.argmax(axis=1)
+        a_child = self.fixed[a, s] >= 0
+        return np.where(a_child, a, b), np.where(a_child, b, a)
 
     def recombine(self, mass: np.ndarray, limit: int) -> np.ndarray:
-        """Merge the least probable partitions back into their siblings until at most ``limit`` remain.
+        """Merge the least probable split halves back into their parent until at most ``limit`` remain.
 
-        Returns, for every old partition, the index of the partition that now holds it. Mass is preserved
-        (the caller moves it through the returned map). Stops early if no pair can be merged.
+        Returns, for every old partition, the index of the partition that now holds it (the caller moves
+        the mass and hypotheses through it, so mass is preserved).
         """
         owner = np.arange(len(self))
         mass = np.asarray(mass, dtype=float).copy()
         while len(self) > limit:
-            ci, ri, si = self._merge_pairs()
-            if ci.size == 0:
+            child, rest = self.sibling_pairs()
+            if child.size == 0:
                 break
-            order = np.lexsort((np.minimum(ci, ri), mass[ci] + mass[ri]))
-            used = np.zeros(len(self), dtype=bool)
+            pick = np.argsort(mass[child] + mass[rest], kind="stable")[: len(self) - limit]
+            child, rest = child[pick], rest[pick]
+            s = (self.fixed[child] != self.fixed[rest]).argmax(axis=1)
+            self.excl[rest, self.space.offsets[s] + self.fixed[child, s]] = False
+            self.node[rest] = self.parent[self.node[rest]]
+            mass[rest] += mass[child]
             step = np.arange(len(self))
-            excess = len(self) - limit
-            dropped = 0
-            for k in order.tolist():
-                c, r, s = int(ci[k]), int(ri[k]), int(si[k])
-                if used[c] or used[r]:
-                    continue
-                used[c] = used[r] = True
-                self.excl[r, self.space.offsets[s] + self.fixed[c, s]] = False
-                mass[r] += mass[c]
-                step[c] = r
-                dropped += 1
-                if dropped >= excess:
-                    break
-            keep = step == np.arange(len(self))
+            step[child] = rest
+            keep = np.ones(len(self), dtype=bool)
+            keep[child] = False
             new_index = np.cumsum(keep) - 1
             owner = new_index[step[owner]]
-            self.fixed = self.fixed[keep]
-            self.excl = self.excl[keep]
+            self.fixed, self.excl, self.node = self.fixed[keep], self.excl[keep], self.node[keep]
             mass = mass[keep]
         return owner
