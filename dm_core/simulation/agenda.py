@@ -22,7 +22,7 @@ from dm_core.domain import DONTCARE, Domain, VenueDB
 from dm_core.simulation.appraisal import (
     AppraisalConfig, CueContext, add_noise, cue_redundant_request, detect, load_cues, polarize, psi,
 )
-from dm_core.simulation.goal import NONE_VENUE, Goal, GoalConfig, norm, sample_goal, task_success, venue_named
+from dm_core.simulation.goal import NONE_VENUE, Goal, GoalConfig, attr, norm, sample_goal, task_success, venue_named
 from dm_core.simulation.profiles import UserProfile, get_profile
 
 _TELLING = ("inform", "negate", "reqalts")
@@ -225,6 +225,10 @@ class AgendaUser:
     # -- agenda updates ------------------------------------------------------------------------------------------
 
     def _push(self, act: Act) -> None:
+        """Put an act on top; an act that states values replaces the pending informs of those slots."""
+        if act.type in _TELLING and act.items:
+            slots = set(act.slots())
+            self._remove(lambda b: b.type == "inform" and bool(set(b.slots()) & slots))
         self.agenda.append(act)
 
     def _remove(self, pred: Callable[[Act], bool]) -> None:
@@ -254,7 +258,6 @@ class AgendaUser:
     def _answer(self, slots: Sequence[str]) -> None:
         for s in reversed(slots):
             if s in self.domain.informable:
-                self._remove(lambda b, s=s: b.type == "inform" and s in b.slots())
                 self._push(Act("inform", (Item(s, self.true_value(s)),)))
 
     def _handle_inform(self, a: Act) -> None:
@@ -281,7 +284,8 @@ class AgendaUser:
             return
         for s, v in a.pairs():
             if s in self.goal.requests and s != "name":
-                if s not in venue or norm(v) == norm(venue[s]):
+                true = attr(venue, s)
+                if true is None or norm(v) == true:
                     self.answered[s] = norm(v)
                 else:
                     self.answered.pop(s, None)
@@ -305,7 +309,6 @@ class AgendaUser:
             return
         violated = [s for s, v in self.constraints.items() if v != DONTCARE and venue.get(s) != v]
         claimed = {s for s, _ in a.pairs()}
-        self._remove(lambda b: b.type in _TELLING and bool(set(b.slots()) & set(violated)))
         kind = "negate" if claimed & set(violated) else "reqalts"
         self._push(Act(kind, tuple(Item(s, self.constraints[s]) for s in violated)))
 
@@ -320,7 +323,6 @@ class AgendaUser:
             self.told.difference_update(relax)
             self.grounded.difference_update(relax)
             self.focus, self.answered = None, {}
-            self._remove(lambda b: b.type in _TELLING and bool(set(b.slots()) & set(relax)))
             self._push(Act("inform", tuple(Item(s, v) for s, v in relax.items())))
         else:
             self.gave_up = True

@@ -17,7 +17,7 @@ import numpy as np
 
 from dm_core.acts import Act
 from dm_core.domain import DONTCARE, Domain, VenueDB
-from dm_core.simulation.goal import NONE_VENUE, norm, venue_named
+from dm_core.simulation.goal import NONE_VENUE, attr, norm, venue_named
 
 CUES_FILE = Path(__file__).resolve().parent / "data" / "cues.json"
 _POLARITY_SETS = {"all": (1, -1), "both": (1, -1), "positive": (1,), "pos": (1,), "negative": (-1,), "neg": (-1,)}
@@ -113,7 +113,7 @@ def cue_wrong_info(acts: Sequence[Act], text: str, ctx: CueContext) -> float:
     for a, _, venue in _about(acts, ctx):
         if a.value_of("name") is not None and not ctx.meets(venue):
             return 1.0
-        if venue is not None and any(s in venue and norm(v) != norm(venue[s]) for s, v in a.pairs() if s != "name"):
+        if venue is not None and any(attr(venue, s) not in (None, norm(v)) for s, v in a.pairs() if s != "name"):
             return 1.0
     for a in acts:
         name = a.value_of("name") if a.type == "inform" else None
@@ -142,7 +142,7 @@ def cue_gave_requested(acts: Sequence[Act], text: str, ctx: CueContext) -> float
         if not ctx.meets(venue):
             continue
         pending = [r for r in ctx.requests if name != ctx.focus or r not in ctx.answered]
-        if any(s in pending and s in venue and norm(v) == norm(venue[s]) for s, v in a.pairs()):
+        if any(s in pending and attr(venue, s) == norm(v) for s, v in a.pairs()):
             return 1.0
     return 0.0
 

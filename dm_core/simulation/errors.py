@@ -1,12 +1,13 @@
 """The simulated ASR/SLU channel: a CUED-style error model that turns the true user act into a scored N-best list.
 
-Each of the N entries is the true act with probability 1 − e or a confusion (act type 0.2, slot 0.3,
-value 0.5; values drawn from the ontology). Each entry gets a confidence drawn from a Beta distribution
-that depends on whether it is right (``correct_beta``, mean ≈ 0.71, versus ``confused_beta``, mean ≈ 0.29),
-so scores carry information; a hypothesis scores the sum of its entries' confidences divided by N, so the
-list sums to at most 1 (the rest is "none of these"). Best first. e = 0 is a perfect channel:
-``[(true act, 1.0)]``. With N = 1 the top hypothesis is wrong with probability e; with N > 1 less often,
-since the true act tends to recur and add up.
+Each of the N entries (ranks 1..N) is the true act with probability 1 − e or a confusion (act type 0.2,
+slot 0.3, value 0.5; values drawn from the ontology). Every entry draws a confidence c from a Beta that
+depends on whether it is right (``correct_beta``, mean ≈ 0.71, versus ``confused_beta``, mean ≈ 0.29), so
+scores carry information: rank 1 scores c₁, rank i scores c₁·cᵢ·decay^(i−1), so the recogniser's best guess
+stays on top and the top hypothesis is wrong with probability e exactly, while the true act often shows
+up lower down. Identical entries are merged (an act keeps its best rank), the list is rescaled to sum
+to at most 1 (the rest is "none of these") and given best first. e = 0 is a perfect channel:
+``[(true act, 1.0)]``.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ class ErrorModel:
 
     def __init__(self, domain: Domain, error_rate: float, nbest_size: int, rng: np.random.Generator,
                  confusion: Sequence[float] = (0.2, 0.3, 0.5), correct_beta: tuple[float, float] = (5.0, 2.0),
-                 confused_beta: tuple[float, float] = (2.0, 5.0)) -> None:
+                 confused_beta: tuple[float, float] = (2.0, 5.0), decay: float = 0.8) -> None:
         if not 0.0 <= error_rate <= 1.0:
             raise ValueError("error_rate must be in [0, 1]")
         if nbest_size < 1:
@@ -40,6 +41,7 @@ class ErrorModel:
         self.confusion = p / p.sum()
         self.correct_beta = correct_beta
         self.confused_beta = confused_beta
+        self.decay = float(decay)
         self._slots = tuple(s for s in domain.informable if domain.values(s))
         self._requestable = tuple(s for s in domain.requestable if s != "name")
 
@@ -49,13 +51,19 @@ class ErrorModel:
         if self.error_rate <= 0.0:
             return [(true, 1.0)]
         scores: dict[str, float] = {}
-        for _ in range(self.nbest_size):
+        top = 1.0
+        for rank in range(self.nbest_size):
             if self.rng.random() < self.error_rate:
                 hyp, conf = self.confuse(true), self.rng.beta(*self.confused_beta)
             else:
                 hyp, conf = true, self.rng.beta(*self.correct_beta)
-            scores[hyp] = scores.get(hyp, 0.0) + max(float(conf), 1e-6) / self.nbest_size
-        return sorted(scores.items(), key=lambda kv: -kv[1])
+            conf = max(float(conf), 1e-6)
+            score = conf if rank == 0 else top * conf * self.decay ** rank
+            top = score if rank == 0 else top
+            scores.setdefault(hyp, score)
+        total = sum(scores.values())
+        scale = 1.0 / total if total > 1.0 else 1.0
+        return sorted(((h, s * scale) for h, s in scores.items()), key=lambda kv: -kv[1])
 
     def confuse(self, user_act: str) -> str:
         """One confusion of an act string: one of its acts gets its type, a slot or a value changed."""

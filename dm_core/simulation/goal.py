@@ -19,6 +19,12 @@ def norm(value: str) -> str:
     return " ".join(make_value_safe(str(value)).split())
 
 
+def attr(venue: Mapping[str, str] | None, slot: str) -> str | None:
+    """A venue's normalised value for ``slot``, None if it has none (absent or empty)."""
+    value = norm(venue.get(slot, "")) if venue is not None else ""
+    return value or None
+
+
 _NAME_INDEX: "weakref.WeakKeyDictionary[VenueDB, dict[str, dict[str, str]]]" = weakref.WeakKeyDictionary()
 
 
@@ -87,7 +93,7 @@ class Goal:
 def _requests(domain: Domain, constraints: Mapping[str, str], rng: np.random.Generator, cfg: GoalConfig) -> list[str]:
     matching = domain.db.query(constraints)
     skip = {"name", domain.entity_slot}
-    cands = [s for s in domain.requestable if s not in skip and all(s in v for v in matching)
+    cands = [s for s in domain.requestable if s not in skip and all(attr(v, s) for v in matching)
              and constraints.get(s, DONTCARE) == DONTCARE]
     if not cands:
         return []
@@ -174,7 +180,7 @@ def task_success(goal: Goal, domain: Domain, system_acts: Sequence[str]) -> bool
     The last venue offered (``inform(name=X, ...)``) must meet the goal's constraints, or, when the original
     constraints have no match, those after some relaxation step once the system has said nothing matches
     (``inform(name=none, ...)``); and every requested slot must have been given for that venue with its
-    database value (a slot the venue lacks counts as given if it was mentioned at all). An inform without
+    database value (a slot the venue lacks or has empty counts as given if it was mentioned at all). An inform without
     a name is about the venue in focus.
     """
     focus: str | None = None
@@ -215,6 +221,7 @@ def task_success(goal: Goal, domain: Domain, system_acts: Sequence[str]) -> bool
             continue
         if slot not in given:
             return False
-        if slot in venue and given[slot] != norm(venue[slot]):
+        true = attr(venue, slot)
+        if true is not None and given[slot] != true:
             return False
     return True
