@@ -21,7 +21,7 @@ export function newId() {
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
 function retryable(err) {
-  return !(err instanceof ApiError) || err.status >= 500 || err.status === 429;
+  return !(err instanceof ApiError) || err.status === 0 || err.status >= 500 || err.status === 429;
 }
 
 async function once(method, path, body) {

@@ -260,24 +260,22 @@ function endedInChat() {
 }
 
 async function sessionGone(err) {
-  // 409: already ended; 410: expired; 404: unknown. Say so in words and offer what is possible.
+  // 409: already ended; 410: expired; 404: unknown. Say so in words and offer what is still possible.
   let info = null;
-  try { info = await api.getSession(s.sessionId, { retries: 1 }); } catch { /* described below */ }
+  try { info = await api.getSession(s.sessionId, { retries: 1 }); } catch { /* the error's own words suffice */ }
+  s.ended = true;
   if (info && !info.expired && info.ended && !info.answered) {
-    s.ended = true;
-    overView(`${err.message} You can still answer the last questions, or start a new conversation.`, true);
-  } else if (info?.answered && info.completion_code) {
-    thanksView(info.completion_code);
+    overView(`${err.message} You can still answer the last questions, or start a new conversation.`, { canAnswer: true });
   } else {
-    overView(err.message, false);
+    overView(err.message, { code: info?.completion_code });
   }
 }
 
 // ---------- views ----------
 
-function overView(text, canAnswer) {
+function overView(text, { canAnswer = false, code = null } = {}) {
   show("over");
-  els["over-text"].textContent = text;
+  els["over-text"].textContent = code ? `${text} Your completion code is ${code}.` : text;
   let b = $("over-questions");
   if (canAnswer && !b) {
     b = document.createElement("button");
@@ -286,9 +284,10 @@ function overView(text, canAnswer) {
     b.className = "secondary";
     b.textContent = "Answer the last questions";
     b.addEventListener("click", () => questionsView());
-    els["new-session"].before(b);
+    els["new-session"].after(b);
   } else if (!canAnswer && b) b.remove();
-  $("over-title").focus?.();
+  $("over-title").setAttribute("tabindex", "-1");
+  $("over-title").focus();
 }
 
 function setGoal(scenario) {
@@ -387,8 +386,7 @@ async function resume(id) {
       remember(null);
       return false;
     }
-    show("over");
-    overView(`${err.message} Reload the page to try again.`, false);
+    overView(`${err.message} Reload the page to try again.`);
     return true;
   }
   s.sessionId = id;
@@ -399,7 +397,7 @@ async function resume(id) {
   if (info.answered) {
     thanksView(info.completion_code);
   } else if (info.expired) {
-    overView("This conversation expired after a long pause, so it cannot be continued.", false);
+    overView("This conversation expired after a long pause, so it cannot be continued.");
   } else {
     restoreTranscript(info);
     chatView();
@@ -449,7 +447,7 @@ async function submitQuestions(e) {
         if (info.completion_code) return thanksView(info.completion_code);
       } catch { /* fall through to the message */ }
     }
-    if (err.status === 410 || err.status === 404) overView(err.message, false);
+    if (err.status === 410 || err.status === 404) overView(err.message);
     else showError(err.message);
   } finally {
     els["submit-questions"].disabled = false;
