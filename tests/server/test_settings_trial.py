@@ -1,0 +1,59 @@
+"""Settings refuse unsafe tokens; trial configs load from TOML or YAML and are checked against the domain."""
+
+from __future__ import annotations
+
+import pytest
+
+from dm_core.domain import load_domain
+from server.settings import Settings, SettingsError
+from server.trial import TrialConfigError, check_scenarios, load_trial
+
+
+@pytest.mark.parametrize("token", [None, "", "change-me", "admin"])
+def test_outside_dev_a_missing_or_default_token_is_refused(token):
+    with pytest.raises(SettingsError):
+        Settings(admin_token=token, dev=False).check()
+
+
+def test_dev_mode_makes_a_token():
+    s = Settings(admin_token=None, dev=True).with_dev_token()
+    s.check()
+    assert s.admin_token and len(s.admin_token) >= 16
+
+
+def test_environment_prefix(monkeypatch):
+    monkeypatch.setenv("SOCIALDM_MAX_TEXT_CHARS", "123")
+    monkeypatch.setenv("SOCIALDM_DATABASE_URL", "sqlite:///x.db")
+    s = Settings()
+    assert s.max_text_chars == 123 and s.database_url == "sqlite:///x.db"
+
+
+def test_default_trial_scenarios_fit_towninfo():
+    cfg, _ = load_trial()
+    assert [c.name for c in cfg.conditions] == ["baseline", "social"]
+    assert {c.shaping for c in cfg.conditions} == {"none", "cumulative"}
+    assert len(cfg.scenarios) >= 8
+    assert check_scenarios(cfg, load_domain("towninfo")) == []
+
+
+def test_yaml_trial_and_unsatisfiable_scenario(tmp_path):
+    p = tmp_path / "t.yaml"
+    p.write_text("trial_id: y1\nname: Y\nconditions:\n  - {name: frozen, learner: expert, learning: false}\n"
+                 "scenarios:\n  - {id: a, goal_text: g, constraints: {type: bar, food: chinese}, requests: []}\n")
+    cfg, base = load_trial(p)
+    assert cfg.conditions[0].learner == "expert" and base == tmp_path
+    assert check_scenarios(cfg, load_domain("towninfo"))
+
+
+@pytest.mark.parametrize("text", [
+    'trial_id = "x"\nname = "x"\nconditions = []\n',
+    'trial_id = "x"\nname = "x"\n[[conditions]]\nname = "a"\n[[conditions]]\nname = "a"\n',
+    'trial_id = "x"\nname = "x"\n[[conditions]]\nname = "a"\nlearner = "sarsa-lambda"\n',
+    'trial_id = "x"\nname = "x"\nbogus = 1\n[[conditions]]\nname = "a"\n',
+    'this is not toml',
+])
+def test_bad_trial_configs_are_refused(tmp_path, text):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(TrialConfigError):
+        load_trial(p)
