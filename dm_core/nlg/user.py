@@ -7,8 +7,9 @@ from typing import Sequence
 from dm_core import acts
 from dm_core.acts import Act
 from dm_core.domain import DONTCARE
-from dm_core.nlg.phrases import finish, join_words
+from dm_core.nlg.phrases import FLAG_VALUES, finish, join_words
 from dm_core.nlg.system import Pairs, Renderer
+from dm_core.nlg.templates import usable
 
 _SIMPLE = ("hello", "bye", "thankyou", "repeat", "reqmore", "ack", "null")
 
@@ -53,9 +54,10 @@ class UserNLG(Renderer):
                 out.append(self.say("inform_say", say=self.phrases.say(*real[0])))
             else:
                 out.append(self.say("inform_np", np=self.phrases.noun_phrase(real)))
-        if free:
-            out.append(self.say("dontcare", labels_and=self.phrases.labels(free, "and"),
-                                labels_or=self.phrases.labels(free, "or", the=False)))
+        for slot in free:
+            options = self.slot_templates(slot, "dontcare") or self.t["dontcare"]
+            out.append(self.pick(options, labels_and=self.phrases.labels([slot], "and"),
+                                 labels_or=self.phrases.labels([slot], "or", the=False)))
         return " ".join(out)
 
     def _says(self, pairs: Pairs, conj: str = "and") -> str:
@@ -112,16 +114,15 @@ class UserNLG(Renderer):
         if len(pairs) == 1:
             slot, value = pairs[0]
             own = self._value_templates(slot, value, "confirm") or self.slot_templates(slot, "confirm")
-            if own:
-                f = self.phrases.forms(slot, value)
-                fields = dict(say=f.get("say"), pre=f.get("pre"), post=f.get("post"),
-                              value=self.phrases.display(slot, value), label=self.phrases.label(slot))
+            f = self.phrases.forms(slot, value)
+            fields = dict(say=f.get("say"), pre=f.get("pre"), post=f.get("post"),
+                          value=self.phrases.display(slot, value), label=self.phrases.label(slot))
+            if own and usable(own, **fields):
                 return self.pick(own, **fields)
         return self.say("confirm", pred=self.phrases.predicate(pairs))
 
     def _value_templates(self, slot: str, value: str, key: str) -> Sequence[str] | None:
         ph = self.phrases
         spec = ph._side(ph.slot_spec(slot))
-        from dm_core.nlg.phrases import FLAG_VALUES
         v = FLAG_VALUES.get(value, value) if ph.is_flag(slot) else value
         return ph._side(spec.get("values", {}).get(v, {})).get(key) or None

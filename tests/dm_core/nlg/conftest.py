@@ -31,11 +31,11 @@ def _value(domain, slot, rng, dontcare=0.0):
     return values[int(rng.integers(len(values)))]
 
 
-def _constraints(domain, rng, k, dontcare=0.0):
+def _constraints(domain, rng, k, dontcare=0.0, entity=True):
     slots = [s for s in domain.informable if s != domain.entity_slot]
     chosen = list(rng.choice(slots, size=min(k, len(slots)), replace=False))
     items = [Item(s, _value(domain, s, rng, dontcare)) for s in chosen]
-    if domain.entity_slot and rng.random() < 0.5:
+    if entity and domain.entity_slot and rng.random() < 0.5:
         items.append(Item(domain.entity_slot, _value(domain, domain.entity_slot, rng, dontcare)))
     return items
 
@@ -72,8 +72,8 @@ def sample_system_acts(domain, rng: np.random.Generator, n: int) -> list[str]:
     return out
 
 
-def sample_user_acts(domain, rng: np.random.Generator, n: int) -> list[str]:
-    """n random user acts of every type, with TownInfo-like values."""
+def sample_user_acts(domain, rng: np.random.Generator, n: int, valued_reqalts: bool = True) -> list[str]:
+    """n random user acts of every type; negate/deny/confirm/reqalts carry one slot, as the simulated user's do."""
     simple = ["hello()", "bye()", "thankyou()", "repeat()", "affirm()", "negate()", "reqalts()", "null()", "ack()",
               "reqmore()"]
     requestable = [s for s in domain.requestable if s != domain.entity_slot]
@@ -84,10 +84,10 @@ def sample_user_acts(domain, rng: np.random.Generator, n: int) -> list[str]:
             out.append(str(Act("inform", tuple(_constraints(domain, rng, int(rng.integers(1, 3)), 0.15)))))
         elif kind == "request":
             out.append(f"request({rng.choice(requestable)})")
-        elif kind == "confirm":
-            out.append(str(Act("confirm", tuple(_constraints(domain, rng, 1)))))
-        elif kind in ("negate", "deny", "reqalts"):
-            out.append(str(Act(kind, tuple(_constraints(domain, rng, 1)))))
+        elif kind == "reqalts" and not valued_reqalts:
+            out.append("reqalts()")
+        elif kind in ("confirm", "negate", "deny", "reqalts"):
+            out.append(str(Act(kind, tuple(_constraints(domain, rng, 1, entity=False)))))
         elif kind == "simple":
             out.append(simple[int(rng.integers(len(simple)))])
         else:
