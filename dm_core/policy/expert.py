@@ -3,8 +3,8 @@
 Rules over the summary state, first allowed match wins:
  1. turn 0 → greet;
  2. the user says bye, or the task is completed and the user thanks / declines more → bye;
- 3. h-status rejected or last-uact reqalts → offeralt;                              (HDC row 1)
- 4. requests pending about the venue in focus → inform;
+ 3. h-status rejected or last-uact reqalts → offeralt (offer if nothing was offered yet); (HDC row 1)
+ 4. requests pending → inform about the venue in focus (offer one first if there is none);
  5. h-status notfound → offer (tells the user nothing matches), unless b(h1) ≤ ``tentative`` → confirm;
  6. h-status supported and (p-status unique, or nothing left to ask) → offer;      (HDC row 2)
  7. a venue in focus and nothing pending (offered / accepted / completed) → reqmore;
@@ -42,9 +42,9 @@ class ExpertPolicy(Policy):
         if s.last_uact == "bye" or (s.h_status == "completed" and s.last_uact in ("thankyou", "negate")):
             prefs.append("bye")
         if s.h_status == "rejected" or s.last_uact == "reqalts":
-            prefs.append("offeralt")
+            prefs += ["offeralt", "offer"]
         if s.requests_pending:
-            prefs.append("inform")
+            prefs += ["inform", "offer"]
         if s.h_status == "notfound":
             prefs += ["confirm", "offer"] if s.top <= self.tentative else ["offer"]
         if s.h_status == "supported" and (s.p_status == "unique" or "request" not in allowed):

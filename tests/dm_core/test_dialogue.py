@@ -1,0 +1,159 @@
+import json
+
+import numpy as np
+import pytest
+
+from dm_core import acts
+from dm_core.dialogue import Dialogue, SystemTurn
+from dm_core.domain import VenueDB
+from dm_core.policy import ExpertPolicy, RandomPolicy
+from dm_core.summary import SUMMARY_ACTIONS
+
+
+def _run(domain, inputs, kind="text", policy=None, seed=0, **kw):
+    dlg = Dialogue(domain, policy or ExpertPolicy(), rng=np.random.default_rng(seed), **kw)
+    turns = [dlg.start()]
+    for x in inputs:
+        if turns[-1].ended:
+            break
+        turns.append(dlg.step(**{kind: x}))
+    return dlg, turns
+
+
+def _succeeded(domain, turns, constraints, requests):
+    """A venue meeting the constraints was offered and each requested slot was told about it."""
+    focus, told = None, {}
+    for t in turns:
+        for a in acts.parse(t.act):
+            name = a.value_of("name")
+            if a.type == "inform" and name and name != "none":
+                if name != focus:
+                    focus, told = name, {}
+                told.update(dict(a.pairs()))
+    venue = domain.db.by_name(focus) if focus else None
+    return (venue is not None and VenueDB.matches(venue, constraints)
+            and all(told.get(r) == venue.get(r) for r in requests))
+
+
+def test_typed_towninfo_dialogue(towninfo):
+    dlg, turns = _run(towninfo, ["I'm looking for a cheap chinese restaurant in the south",
+                                 "what is the phone number", "thank you goodbye", "extra"])
+    assert turns[0].index == 0 and turns[0].act == "hello()" and turns[0].text
+    assert [t.index for t in turns] == list(range(len(turns)))
+    goal = {"type": "restaurant", "food": "chinese", "pricerange": "cheap", "area": "south"}
+    assert _succeeded(towninfo, turns, goal, ["phone"])
+    phone = towninfo.db.query(goal)[0]["phone"]
+    assert any(phone in t.text for t in turns)
+    assert turns[-1].ended and turns[-1].ended_by == "user" and turns[-1].act == "bye()"
+    assert all(t.mask[t.action_index] for t in turns[1:])
+
+
+def test_typed_camrestaurants_dialogue(camrest):
+    _, turns = _run(camrest, ["I want a restaurant serving chinese food", "in the centre", "cheap",
+                              "what's the phone number and the address", "thank you bye"])
+    assert _succeeded(camrest, turns, {"food": "chinese", "area": "centre", "pricerange": "cheap"}, ["phone", "addr"])
+    assert turns[-1].ended_by == "user"
+
+
+def test_user_act_nbest_dialogue_towninfo(towninfo):
+    nbests = [
+        [("inform(type=bar)", 0.7), ("inform(type=hotel)", 0.2)],
+        [("inform(area=west)", 0.6), ("inform(area=east)", 0.3)],
+        [("inform(drinks=beer)", 0.8)],
+        [("affirm()", 0.7), ("negate()", 0.1)],
+        [("inform(area=west)", 0.6)],
+        [("inform(near=dontcare)", 0.7), ("inform(pricerange=dontcare)", 0.2)],
+        [("inform(pricerange=dontcare)", 0.7)],
+        [("inform(music=dontcare)", 0.7)],
+        [("request(phone)", 0.8), ("request(addr)", 0.1)],
+        [("thankyou()|bye()", 0.9)],
+    ]
+    dlg, turns = _run(towninfo, nbests, kind="acts")
+    assert _succeeded(towninfo, turns, {"type": "bar", "area": "west", "drinks": "beer"}, ["phone"])
+    assert turns[-1].ended
+
+
+def test_asr_nbest_dialogue_camrestaurants(camrest):
+    inputs = [
+        [("i want an expensive restaurant in the north", 0.6), ("i want an expensive restaurant in the south", 0.3)],
+        [("indian food", 0.7), ("italian food", 0.2)],
+        [("yes", 0.8)],
+        [("what is the phone number", 0.9)],
+        [("thank you goodbye", 0.9)],
+    ]
+    _, turns = _run(camrest, inputs, kind="asr")
+    assert any(t.user_nbest for t in turns[1:])
+    assert sum(p for _, p in turns[1].user_nbest) <= 1 + 1e-9
+    offers = [a for t in turns for a in acts.parse(t.act) if a.type == "inform" and a.value_of("name")]
+    assert offers and offers[0].value_of("pricerange") == "expensive"
+
+
+def test_split_form_and_its_checks(towninfo):
+    dlg = Dialogue(towninfo, ExpertPolicy(), rng=np.random.default_rng(0))
+    with pytest.raises(RuntimeError):
+        dlg.observe(text="hello")
+    dlg.start()
+    with pytest.raises(ValueError):
+        dlg.observe()
+    with pytest.raises(ValueError):
+        dlg.observe(text="hi", acts=[("hello()", 1.0)])
+    with pytest.raises(ValueError):
+        dlg.observe(acts=[("inform(food=", 0.5)])
+    state, mask = dlg.observe(text="I want a restaurant")
+    assert mask.shape == (len(SUMMARY_ACTIONS),) and state.turn == 1
+    with pytest.raises(RuntimeError):
+        dlg.observe(text="again")
+    with pytest.raises(ValueError):
+        dlg.respond("greet")
+    turn = dlg.respond("request")
+    assert turn.action == "request" and acts.parse(turn.act)[0].type == "request" and not turn.ended
+    with pytest.raises(RuntimeError):
+        dlg.respond("request")
+
+
+def test_user_bye_leaves_only_bye(towninfo):
+    dlg = Dialogue(towninfo, ExpertPolicy(), rng=np.random.default_rng(0))
+    dlg.start()
+    _, mask = dlg.observe(text="goodbye")
+    assert mask.tolist() == [a == "bye" for a in SUMMARY_ACTIONS]
+    turn = dlg.respond("bye")
+    assert turn.ended and turn.ended_by == "user" and turn.act == "bye()"
+    with pytest.raises(RuntimeError):
+        dlg.step(text="hello?")
+
+
+def test_system_bye_and_turn_limit(towninfo):
+    dlg = Dialogue(towninfo, ExpertPolicy(), rng=np.random.default_rng(0))
+    dlg.start()
+    dlg.observe(text="a restaurant please")
+    assert dlg.respond("bye").ended_by == "system"
+    _, turns = _run(towninfo, ["hmm"] * 10, max_turns=4)
+    assert len(turns) == 5 and turns[-1].ended_by == "limit" and not turns[-2].ended
+
+
+def test_turns_are_json_safe_and_round_trip(towninfo):
+    _, turns = _run(towninfo, ["a cheap restaurant", "chinese"])
+    for t in turns:
+        d = json.loads(json.dumps(t.to_dict()))
+        back = SystemTurn.from_dict(d)
+        assert back.act == t.act and back.state == t.state
+        assert np.array_equal(back.mask, t.mask) and np.allclose(back.features, t.features)
+    d = turns[-1].to_dict()
+    assert len(d["features"]) == len(turns[-1].features) and d["belief"][0]["prob"] > 0
+
+
+@pytest.mark.parametrize("policy", [ExpertPolicy(), RandomPolicy()])
+def test_restore_mid_dialogue_gives_the_same_next_turn(towninfo, policy):
+    lines = ["I need a hotel", "in the north", "expensive please", "what is the address", "bye"]
+    for seed in range(100):  # a random policy may say bye early; take the first seed that runs on
+        _, turns = _run(towninfo, lines[:4], policy=policy, seed=seed)
+        if not any(t.ended for t in turns):
+            break
+    dlg, _ = _run(towninfo, lines[:2], policy=policy, seed=seed)
+    saved = json.loads(json.dumps(dlg.to_dict()))
+    rest = [dlg.step(text=x) for x in lines[2:4]]
+    restored = Dialogue.from_dict(saved, towninfo, policy)
+    again = [restored.step(text=x) for x in lines[2:4]]
+    assert [t.to_dict() for t in again] == [t.to_dict() for t in rest]
+    with pytest.raises(ValueError):
+        Dialogue.from_dict(dict(saved, domain="camrestaurants"), towninfo, policy)
