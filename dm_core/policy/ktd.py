@@ -23,8 +23,9 @@ in exact arithmetic; numerically, a step whose remaining fraction 1 − |w|² fa
 whose result is not finite, is refused: ``update`` returns False, logs a warning, and changes nothing.
 
 ``KTDConfig`` fields (defaults and why in docs/learning.md):
-- gamma = 1.0: dialogues are episodic (30-turn cap, terminal transitions do not bootstrap), so the learner
-  optimises the reported return 20·success − turns itself, and a cumulative potential telescopes exactly;
+- gamma = 0.95: dialogues are episodic (terminal transitions do not bootstrap), but with γ = 1 the KTD-Q
+  observation Q(s,a) − max_b Q(s,b) of a summary-state self-loop is flat wherever a is the believed argmax,
+  so a wrong argmax can persist; γ < 1 keeps a (1−γ) slope. Shaping stays policy-invariant for any γ;
 - prior_var = 10: P₀ = 10·I, a prior std of Q of about √(10·|ψ|²) ≈ 8 on returns in [−30, +20];
 - obs_noise = 1: P_n, the variance of a reward around the sampled Bellman equation;
 - eta = 0: process noise P_v = η·P (stationary); 1e-3–1e-2 to track a changing user;
@@ -51,7 +52,7 @@ _MAGIC = b"KTD\x01"
 class KTDConfig:
     """Hyper-parameters of a KTD learner (see the module docstring)."""
 
-    gamma: float = 1.0
+    gamma: float = 0.95
     prior_var: float = 10.0
     obs_noise: float = 1.0
     eta: float = 0.0
@@ -191,7 +192,9 @@ class KalmanTD:
 
     def _linear_step(self, chol: np.ndarray, reward: float, r_hat: float, b: np.ndarray) -> bool:
         p_n = self.config.obs_noise
-        return self._correct(chol, reward, r_hat, float(b @ b) + p_n, b, p_n)
+        with np.errstate(all="ignore"):
+            p_r = float(b @ b) + p_n
+        return self._correct(chol, reward, r_hat, p_r, b, p_n)
 
     def update(self, psi: Any, action: int, reward: float, psi_next: Any = None, mask_next: Any = None,
                terminal: bool = False, next_action: int | None = None) -> bool:

@@ -1,0 +1,317 @@
+import json
+import logging
+
+import numpy as np
+import pytest
+
+from dm_core.policy.ktd import KTDQ, KTDSARSA, KalmanTD, KTDConfig, chol_downdate, learner_from_dict
+
+# A 5-state chain, actions left / right / stay; "right" from the last state ends the episode with +10.
+# Deterministic moves, noisy rewards (-1 + N(0, 1) per step).
+N_STATES, N_ACTIONS = 5, 3
+
+
+def chain_next(s, a):
+    if a == 1 and s == N_STATES - 1:
+        return None
+    return max(s - 1, 0) if a == 0 else (s + 1 if a == 1 else s)
+
+
+def chain_mean_reward(s, a):
+    return -1.0 + (10.0 if chain_next(s, a) is None else 0.0)
+
+
+def value_iteration(gamma, policy=None):
+    """Q* (or Q^π for a deterministic π given as an array of actions) by iterating the Bellman operator."""
+    q = np.zeros((N_STATES, N_ACTIONS))
+    for _ in range(3000):
+        nxt = np.zeros_like(q)
+        for s in range(N_STATES):
+            for a in range(N_ACTIONS):
+                s2 = chain_next(s, a)
+                boot = 0.0 if s2 is None else (q[s2].max() if policy is None else q[s2, policy[s2]])
+                nxt[s, a] = chain_mean_reward(s, a) + gamma * boot
+        q = nxt
+    return q
+
+
+def onehot(s, n=N_STATES):
+    x = np.zeros(n)
+    x[s] = 1.0
+    return x
+
+
+def q_table(learner, n=N_STATES):
+    return np.array([learner.q_values(onehot(s, n))[0] for s in range(n)])
+
+
+def run_chain(learner, rng, episodes, next_action=None, choose=None, mask=None):
+    for _ in range(episodes):
+        s = int(rng.integers(N_STATES))
+        a = choose(learner, s) if choose else int(rng.integers(N_ACTIONS))
+        for _ in range(30):
+            s2 = chain_next(s, a)
+            r = chain_mean_reward(s, a) + rng.normal()
+            if s2 is None:
+                assert learner.update(onehot(s), a, r, None, None, True)
+                break
+            a2 = choose(learner, s2) if choose else int(rng.integers(N_ACTIONS))
+            na = next_action(learner, s2, a2) if next_action else None
+            assert learner.update(onehot(s), a, r, onehot(s2), mask, False, next_action=na)
+            s, a = s2, a2
+
+
+# ---- the square-root filter against a straightforward dense implementation -------------------------------
+
+def dense_ktd_step(theta, cov, h_now, h_next, reward, cfg):
+    """Textbook KTD: P ← (1+η)P, Cholesky, 2p+1 sigma points, images through g, Kalman correction."""
+    p = len(theta)
+    cov = (1.0 + cfg.eta) * cov
+    lam = cfg.alpha ** 2 * (p + cfg.kappa) - p
+    s = np.linalg.cholesky((p + lam) * cov)
+    x = np.vstack([theta, theta + s.T, theta - s.T])
+    wm = np.full(2 * p + 1, 0.5 / (p + lam))
+    wc = wm.copy()
+    wm[0] = lam / (p + lam)
+    wc[0] = wm[0] + 1 - cfg.alpha ** 2 + cfg.beta
+    images = x @ h_now
+    if h_next is not None:
+        images = images - cfg.gamma * (x @ h_next).max(axis=1)
+    r_hat = wm @ images
+    p_r = wc @ (images - r_hat) ** 2 + cfg.obs_noise
+    gain = ((x - theta) * (wc * (images - r_hat))[:, None]).sum(axis=0) / p_r
+    return theta + gain * (reward - r_hat), cov - p_r * np.outer(gain, gain)
+
+
+def block(x, a, n_actions):
+    out = np.zeros(n_actions * len(x))
+    out[a * len(x):(a + 1) * len(x)] = x
+    return out
+
+
+@pytest.mark.parametrize("eta", [0.0, 1e-3])
+def test_square_root_ktdq_matches_the_dense_reference(rng, eta):
+    n_actions, k = 3, 4
+    cfg = KTDConfig(gamma=0.9, eta=eta)
+    learner = KTDQ(n_actions, k, cfg)
+    theta, cov = np.zeros(n_actions * k), cfg.prior_var * np.eye(n_actions * k)
+    for _ in range(300):
+        x, xn = rng.normal(size=k), rng.normal(size=k)
+        a = int(rng.integers(n_actions))
+        mask = rng.random(n_actions) < 0.6
+        mask[rng.integers(n_actions)] = True
+        terminal = rng.random() < 0.2
+        r = x[0] - 2 * x[1] + rng.normal()
+        assert learner.update(x, a, r, xn, mask, terminal)
+        h_next = None if terminal else np.stack([block(xn, b, n_actions) for b in np.flatnonzero(mask)], axis=1)
+        theta, cov = dense_ktd_step(theta, cov, block(x, a, n_actions), h_next, r, cfg)
+    assert learner.n_updates == 300
+    np.testing.assert_allclose(learner.theta, theta, atol=1e-9)
+    np.testing.assert_allclose(learner.cov, cov, atol=1e-9)
+    assert np.allclose(learner.chol, np.tril(learner.chol)) and (np.diag(learner.chol) > 0).all()
+
+
+def test_ktdsarsa_matches_the_dense_reference(rng):
+    n_actions, k = 2, 3
+    cfg = KTDConfig(gamma=0.8, eta=1e-2)
+    learner = KTDSARSA(n_actions, k, cfg)
+    theta, cov = np.zeros(n_actions * k), cfg.prior_var * np.eye(n_actions * k)
+    for _ in range(200):
+        x, xn = rng.normal(size=k), rng.normal(size=k)
+        a, a2 = (int(v) for v in rng.integers(n_actions, size=2))
+        r = rng.normal()
+        assert learner.update(x, a, r, xn, None, False, next_action=a2)
+        theta, cov = dense_ktd_step(theta, cov, block(x, a, n_actions) - cfg.gamma * block(xn, a2, n_actions),
+                                    None, r, cfg)
+    np.testing.assert_allclose(learner.theta, theta, atol=1e-9)
+    np.testing.assert_allclose(learner.cov, cov, atol=1e-9)
+
+
+def test_cholesky_downdate_is_the_factor_of_the_downdated_matrix(rng):
+    p = 12
+    m = rng.normal(size=(p, p))
+    chol = np.linalg.cholesky(m @ m.T + p * np.eye(p))
+    w = rng.normal(size=p)
+    w *= 0.9 / np.linalg.norm(w)
+    v = chol @ w
+    got = chol_downdate(chol, w, 1.0 - w @ w)
+    np.testing.assert_allclose(got, np.linalg.cholesky(chol @ chol.T - np.outer(v, v)), atol=1e-12)
+
+
+# ---- known answers ---------------------------------------------------------------------------------------
+
+def test_ktdsarsa_is_exact_bayesian_least_squares(rng):
+    n_actions, k, gamma, prior_var, noise = 2, 3, 0.7, 4.0, 0.5
+    learner = KTDSARSA(n_actions, k, KTDConfig(gamma=gamma, prior_var=prior_var, obs_noise=noise))
+    rows, rewards = [], []
+    for _ in range(150):
+        x, xn = rng.normal(size=k), rng.normal(size=k)
+        a, a2 = (int(v) for v in rng.integers(n_actions, size=2))
+        terminal = rng.random() < 0.3
+        r = 2.0 * x[0] - x[2] + rng.normal(scale=np.sqrt(noise))
+        assert learner.update(x, a, r, xn, None, terminal, next_action=a2)
+        h = block(x, a, n_actions) - (0.0 if terminal else gamma * block(xn, a2, n_actions))
+        rows.append(h)
+        rewards.append(r)
+    h, r = np.array(rows), np.array(rewards)
+    precision = h.T @ h / noise + np.eye(n_actions * k) / prior_var
+    cov = np.linalg.inv(precision)
+    np.testing.assert_allclose(learner.theta, cov @ h.T @ r / noise, atol=1e-8)
+    np.testing.assert_allclose(learner.cov, cov, atol=1e-8)
+
+
+def test_ktdq_converges_to_q_star_on_a_chain():
+    gamma = 0.9
+    q_star = value_iteration(gamma)
+    learner = KTDQ(N_ACTIONS, N_STATES, KTDConfig(gamma=gamma, alpha=0.5))
+    rng = np.random.default_rng(3)
+    run_chain(learner, rng, 100)
+    early = np.abs(q_table(learner) - q_star).max()
+    run_chain(learner, rng, 300)
+    err = np.abs(q_table(learner) - q_star).max()
+    assert err < 0.35 and err < early
+    assert (q_table(learner).argmax(axis=1) == q_star.argmax(axis=1)).all()
+
+
+def test_ktdsarsa_under_a_fixed_policy_converges_to_q_pi():
+    gamma = 0.7
+    pi = np.array([2, 0, 1, 2, 1])
+    q_pi = value_iteration(gamma, policy=pi)
+    # π loops (stay / left), where a residual sees only (1-γ)·Q: a weak prior keeps its pull small.
+    learner = KTDSARSA(N_ACTIONS, N_STATES, KTDConfig(gamma=gamma, prior_var=100.0))
+    run_chain(learner, np.random.default_rng(4), 400, next_action=lambda lr, s2, a2: int(pi[s2]))
+    # Deterministic moves and a' make the residual noise the reward noise (variance obs_noise = 1), so the
+    # posterior is calibrated: Q^π lies within a few posterior standard deviations, and those are small.
+    sd = np.sqrt([learner.q_values(onehot(s))[1] for s in range(N_STATES)])
+    assert sd.max() < 0.2
+    assert (np.abs(q_table(learner) - q_pi) < 4 * sd).all()
+    assert not np.allclose(q_pi, value_iteration(gamma), atol=0.5)
+
+
+def test_ktdsarsa_greedy_on_policy_converges_to_q_star():
+    from dm_core.policy.exploration import BonusGreedy
+
+    gamma = 0.9
+    q_star = value_iteration(gamma)
+    rule, rng = BonusGreedy(beta=2.0, beta0=1.0), np.random.default_rng(5)
+    learner = KTDSARSA(N_ACTIONS, N_STATES, KTDConfig(gamma=gamma, eta=1e-3))
+
+    def choose(lr, s):
+        mean, var = lr.q_values(onehot(s))
+        return rule.select(mean, var, np.ones(N_ACTIONS, bool), rng)
+
+    run_chain(learner, rng, 600, next_action=lambda lr, s2, a2: a2, choose=choose)
+    q = q_table(learner)
+    assert (q.argmax(axis=1) == q_star.argmax(axis=1)).all()
+    greedy = q_star.argmax(axis=1)
+    np.testing.assert_allclose(q[np.arange(N_STATES), greedy], q_star.max(axis=1), atol=0.4)
+
+
+def test_variance_shrinks_for_visited_pairs_only():
+    learner = KTDQ(N_ACTIONS, N_STATES, KTDConfig(gamma=0.9, alpha=0.5))
+    mask = np.array([True, True, False])
+    rng = np.random.default_rng(6)
+    for _ in range(200):
+        s = int(rng.integers(N_STATES))
+        a = int(rng.integers(2))
+        s2 = chain_next(s, a)
+        learner.update(onehot(s), a, chain_mean_reward(s, a) + rng.normal(), None if s2 is None else onehot(s2),
+                       mask, s2 is None)
+    var = np.array([learner.q_values(onehot(s))[1] for s in range(N_STATES)])
+    assert (var[:, :2] < 0.1 * learner.config.prior_var).all()
+    np.testing.assert_allclose(var[:, 2], learner.config.prior_var, rtol=1e-12)
+
+
+def test_process_noise_tracks_a_switched_reward_faster():
+    def final_error(eta):
+        learner = KTDQ(2, 1, KTDConfig(eta=eta))
+        rng = np.random.default_rng(7)
+        for t in range(700):
+            a = int(rng.integers(2))
+            mean = (1.0 if t < 500 else -1.0) if a == 0 else 0.0
+            learner.update(np.ones(1), a, mean + rng.normal(), terminal=True)
+        return abs(learner.q_values(np.ones(1))[0][0] + 1.0)
+
+    slow, fast = final_error(0.0), final_error(1e-2)
+    assert fast < 0.5 < slow
+
+
+def test_sample_q_draws_from_the_posterior(rng):
+    learner = KTDSARSA(2, 3, KTDConfig())
+    for _ in range(20):
+        learner.update(rng.normal(size=3), int(rng.integers(2)), rng.normal(), terminal=True)
+    x = rng.normal(size=3)
+    mean, var = learner.q_values(x)
+    draws = np.array([learner.sample_q(x, rng) for _ in range(4000)])
+    np.testing.assert_allclose(draws.mean(axis=0), mean, atol=4 * np.sqrt(var / 4000).max())
+    np.testing.assert_allclose(draws.var(axis=0), var, rtol=0.1)
+
+
+# ---- refusal, validation, serialisation ------------------------------------------------------------------
+
+def snapshot(learner):
+    return learner.theta.copy(), learner.chol.copy(), learner.n_updates
+
+
+@pytest.mark.parametrize("cls", [KTDQ, KTDSARSA])
+@pytest.mark.parametrize("bad", ["nan_reward", "inf_reward", "inf_features", "overflow", "lost_definiteness"])
+def test_a_bad_update_is_refused_and_changes_nothing(cls, bad, caplog, rng):
+    cfg = KTDConfig(eta=1e-3, jitter=0.5 if bad == "lost_definiteness" else 1e-12)
+    learner = cls(3, 4, cfg)
+    for _ in range(5):
+        learner.update(rng.normal(size=4), 1, 1.0, rng.normal(size=4), None, False, next_action=2)
+    before = snapshot(learner)
+    x, xn, r = rng.normal(size=4), rng.normal(size=4), 1.0
+    if bad == "nan_reward":
+        r = float("nan")
+    elif bad == "inf_reward":
+        r = float("inf")
+    elif bad == "inf_features":
+        xn[1] = np.inf
+    elif bad == "overflow":
+        x, r = x * 1e200, 1e300
+    with caplog.at_level(logging.WARNING, logger="dm_core.policy.ktd"):
+        assert learner.update(x, 0, r, xn, None, False, next_action=1) is False
+    assert any("refused" in rec.message for rec in caplog.records)
+    after = snapshot(learner)
+    assert np.array_equal(before[0], after[0]) and np.array_equal(before[1], after[1]) and before[2] == after[2]
+
+
+def test_bad_arguments_raise():
+    learner = KTDSARSA(2, 3)
+    with pytest.raises(ValueError):
+        learner.update(np.ones(4), 0, 1.0, terminal=True)
+    with pytest.raises(ValueError):
+        learner.update(np.ones(3), 2, 1.0, terminal=True)
+    with pytest.raises(ValueError):
+        learner.update(np.ones(3), 0, 1.0, np.ones(3), None, False)
+    with pytest.raises(ValueError):
+        KTDQ(2, 3).update(np.ones(3), 0, 1.0, np.ones(3), np.zeros(2, bool), False)
+    with pytest.raises(ValueError):
+        KTDConfig(gamma=1.5)
+    with pytest.raises(ValueError):
+        KTDConfig.from_dict({"gama": 0.9})
+    assert KTDConfig.from_dict(KTDConfig(eta=0.01).to_dict()) == KTDConfig(eta=0.01)
+
+
+@pytest.mark.parametrize("cls", [KTDQ, KTDSARSA])
+def test_dict_and_bytes_round_trips_are_exact(cls, rng):
+    learner = cls(3, 4, KTDConfig(gamma=0.9, eta=1e-3))
+    for _ in range(40):
+        learner.update(rng.normal(size=4), int(rng.integers(3)), rng.normal(), rng.normal(size=4), None,
+                       bool(rng.random() < 0.3), next_action=int(rng.integers(3)))
+    from_json = cls.from_dict(json.loads(json.dumps(learner.to_dict())))
+    from_bin = KalmanTD.from_bytes(learner.to_bytes())
+    assert len(learner.to_bytes()) < len(json.dumps(learner.to_dict()))
+    for copy in (from_json, from_bin, learner_from_dict(learner.to_dict())):
+        assert type(copy) is cls and copy.config == learner.config and copy.n_updates == learner.n_updates
+        assert np.array_equal(copy.theta, learner.theta) and np.array_equal(copy.chol, learner.chol)
+    x, xn = rng.normal(size=4), rng.normal(size=4)
+    for lr in (learner, from_bin):
+        lr.update(x, 1, 0.5, xn, None, False, next_action=0)
+    assert np.array_equal(from_bin.theta, learner.theta) and np.array_equal(from_bin.chol, learner.chol)
+    other = KTDSARSA if cls is KTDQ else KTDQ
+    with pytest.raises(ValueError):
+        other.from_dict(learner.to_dict())
+    with pytest.raises(ValueError):
+        KalmanTD.from_bytes(b"nope" + learner.to_bytes()[4:])
