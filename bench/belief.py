@@ -84,7 +84,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} cores, Python {platform.python_version()}, numpy {np.__version__}")
+          f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}, Python {platform.python_version()}, "
+          f"numpy {np.__version__}")
     print(f"{args.dialogues} scripted dialogues per case, seed {args.seed}, max_partitions {BeliefConfig().max_partitions}")
     for name in ("towninfo", "camrestaurants"):
         domain = load_domain(name)

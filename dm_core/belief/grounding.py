@@ -7,6 +7,8 @@ value the system checked, or denied a value), ``requested`` (the system asked an
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from dm_core.belief.acts_info import SystemActInfo, UserActInfo
@@ -18,8 +20,9 @@ _IDENTITY = np.arange(len(STATES), dtype=np.int8)
 _IMPLICIT = np.array([NONE, GROUNDED, GROUNDED, DENIED, REQUESTED], dtype=np.int8)
 
 
+@functools.lru_cache(maxsize=4096)
 def transition(slots: tuple[str, ...], system: SystemActInfo, user: UserActInfo) -> np.ndarray:
-    """Table T (slots x states): the new state of slot s is ``T[s, old]``."""
+    """Table T (slots x states, read-only): the new state of slot s is ``T[s, old]``."""
     informed = {s: v for s, v in user.informs}
     denied = {s for s, _ in user.denies}
     confirmed = dict(system.confirmed)
@@ -40,4 +43,5 @@ def transition(slots: tuple[str, ...], system: SystemActInfo, user: UserActInfo)
             table[i] = REQUESTED
         else:
             table[i] = _IDENTITY
+    table.setflags(write=False)
     return table
