@@ -402,7 +402,7 @@ class TrialService:
         sess.success = success
         if not sess.ended:
             sess.ended = True
-            sess.ended_by = "timeout" if reason == "timeout" else "user"
+            sess.ended_by = "timeout" if reason == "timeout" else "participant"
             sess.ended_at = now
         sess.expired = abandoned
         sess.task_return = float(sum(t.reward for t in turns if t.reward is not None))
