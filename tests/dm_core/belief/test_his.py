@@ -284,3 +284,17 @@ def test_uniform_prior_gives_equal_shares(towninfo):
     assert shares == pytest.approx([0.8 / len(areas)] * len(areas))
     assert b.probability({"area": "dontcare"}) == pytest.approx(0.2)
     assert np.isclose(sum(shares) + b.probability({"area": "dontcare"}), 1.0)
+
+
+def test_a_slot_with_every_value_mentioned_leaves_no_empty_partition(towninfo):
+    b = HISBelief(towninfo)
+    turn(b, "request(type)", [("inform(type=hotel)", 0.9)])
+    turn(b, "request(hasparking)", [("inform(hasparking=yes)", 0.5), ("inform(hasparking=no)", 0.2),
+                                     ("inform(hasparking=dontcare)", 0.2)])
+    hotel_parts = [(g, e) for g, e, _ in b.partitions() if g.get("type") == "hotel"]
+    assert {g.get("hasparking") for g, _ in hotel_parts} == {"yes", "no", "dontcare"}
+    assert not any("hasparking" in e for _, e in hotel_parts)
+    assert_proper(b)
+    c = HISBelief.from_dict(towninfo, json.loads(json.dumps(b.to_dict())))
+    turn(c, "confirm(hasparking=yes)", [("affirm()", 0.9)])
+    assert c.hypotheses(1)[0].goal["hasparking"] == "yes"
