@@ -31,7 +31,7 @@ def run_chat(args: argparse.Namespace) -> int:
     policy = load_policy(args.policy, domain)
     dialogue = Dialogue(domain, policy, rng=np.random.default_rng(args.seed), explore=False)
     turn = dialogue.start()
-    print(f"System: {turn.text}")
+    print(f"System: {turn.text.strip()}")
     while not turn.ended:
         try:
             line = input("You: ")
@@ -43,5 +43,5 @@ def run_chat(args: argparse.Namespace) -> int:
         turn = dialogue.step(text=line)
         if args.verbose:
             print("\n".join(_describe(turn, dialogue)))
-        print(f"System: {turn.text}")
+        print(f"System: {turn.text.strip()}")
     return 0
