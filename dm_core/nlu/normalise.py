@@ -11,7 +11,8 @@ import re
 FILLERS = frozenset({"uh", "um", "uhm", "umm", "er", "erm", "ehm", "ah", "hmm", "mm", "like"})
 
 SPELLING = {
-    "wot": "what", "wat": "what", "whats": "what is", "wots": "what is", "wats": "what is", "wheres": "where is", "thats": "that is",
+    "wot": "what", "wat": "what", "whats": "what is", "wots": "what is", "wats": "what is",
+    "wheres": "where is", "thats": "that is",
     "theres": "there is", "hows": "how is", "im": "i am", "ive": "i have", "dont": "do not",
     "doesnt": "does not", "didnt": "did not", "isnt": "is not", "arent": "are not", "wasnt": "was not",
     "cant": "can not", "cannot": "can not", "wont": "will not", "wouldnt": "would not",

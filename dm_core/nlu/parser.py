@@ -26,6 +26,7 @@ MAX_READINGS = 8
 WINDOW = 4
 NULL = "null()"
 _LEAD_SKIP = frozenset({"and", "so", "well", "then", "oh", "also", "but", "now"})
+_LEAD_CUES = frozenset({"ack", "right", "yes", "thankyou"})
 _DETERMINERS = frozenset({"any", "either", "anything"})
 _REPEAT_ALONE = frozenset({"what", "sorry", "eh", "huh"})
 
@@ -229,7 +230,8 @@ class Parser:
         if deny:
             acts["deny"] = [Act("deny", (Item(s, v),)) for s, v in dict.fromkeys(deny)]
         if confirm:
-            acts["confirm"] = [Act("confirm", tuple(Item(s, v) for s, v in dict.fromkeys(confirm)))]
+            first = {s: v for s, v in reversed(confirm)}
+            acts["confirm"] = [Act("confirm", tuple(Item(s, v) for s, v in first.items()))]
         if request:
             acts["request"] = [Act("request", (Item(s),)) for s in sorted(set(request))]
         if "reqalts" in flags:
@@ -259,7 +261,7 @@ def _is_confirm_question(clause: list[Span]) -> bool:
     """A clause like "is it ...", "does that ...", "do they ...": a question about the offered venue."""
     i = 0
     while i < len(clause) and (clause[i].words[0] in _LEAD_SKIP and not clause[i].tags
-                               or clause[i].kinds() and clause[i].kinds() <= {"ack", "right", "yes", "thankyou"}):
+                               or clause[i].kinds() and clause[i].kinds() <= _LEAD_CUES):
         i += 1
     if i + 1 >= len(clause) or not clause[i].has("aux"):
         return False
