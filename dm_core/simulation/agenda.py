@@ -135,7 +135,8 @@ class AgendaUser:
         return task_success(self.goal, self.domain, self.system_acts)
 
     def note_recognition(self, correct: bool) -> None:
-        """Tell the user whether its last act was understood (the top hypothesis was right)."""
+        """Tell the user whether its last act was understood (the top hypothesis was right); it holds for the
+        next system act only (the user assumes it was understood otherwise)."""
         self.heard_correctly = bool(correct)
 
     def context(self) -> CueContext:
@@ -160,13 +161,14 @@ class AgendaUser:
         """The user's true act string (canonical, acts joined by ``|``) in answer to ``system_act``."""
         if self.goal is None:
             raise RuntimeError("call reset() before respond()")
-        if self.finished:
-            return "bye()"
         try:
             acts = parse(system_act)
         except ActParseError:
             acts = (Act("null"),)
         text = format_acts(acts)
+        if self.finished:
+            self.last_cues, self._cue_act = {}, text
+            return "bye()"
         self.turn += 1
         ctx = self.context()
         self.last_cues = detect(acts, text, ctx, self.cues)
@@ -191,16 +193,20 @@ class AgendaUser:
             out = self._pop()
         self.last_system_act = text
         self.last_act = out
+        self.heard_correctly = True
         return out
 
     def appraise(self, system_act: str) -> int:
-        """The rating (+1/−1/0, after noise and coverage) of ``system_act``; call it after ``respond(system_act)``."""
+        """The rating (+1/−1/0, after noise and coverage) of ``system_act``; call it after ``respond(system_act)``
+        (the cues are those of the user's state before it took the act in). A user who has left rates 0."""
         try:
             acts = parse(system_act)
         except ActParseError:
             acts = (Act("null"),)
         text = format_acts(acts)
-        values = self.last_cues if text == self._cue_act else detect(acts, text, self.context(), self.cues)
+        if text != self._cue_act:
+            self.last_cues, self._cue_act = detect(acts, text, self.context(), self.cues), text
+        values = self.last_cues
         self.last_psi = psi(values, self.cues, self.profile.cue_weights, self.config.appraisal.cues)
         return add_noise(polarize(self.last_psi), self.config.appraisal, self._rng_app)
 
