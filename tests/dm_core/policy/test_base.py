@@ -61,3 +61,15 @@ def test_non_learners_refuse_updates():
     t = Transition(np.zeros(3), 0, -1.0, None, None, True)
     assert ExpertPolicy().update(t) is False
     assert isinstance(ExpertPolicy(), Policy)
+
+
+def test_learned_policies_load_lazily_through_the_same_entry_points(tmp_path, towninfo, rng):
+    from dm_core.policy.learned import make_learned_policy
+
+    path = tmp_path / "learned.json"
+    save_policy(make_learned_policy(towninfo), path)
+    p = load_policy(path, towninfo)
+    assert json.loads(path.read_text())["kind"] == "learned" and p.to_dict()["kind"] == "learned"
+    mask = np.zeros(len(SUMMARY_ACTIONS), dtype=bool)
+    mask[[1, 9]] = True
+    assert p.choose(STATE, mask, rng).index in (1, 9)
