@@ -125,6 +125,8 @@ class Parser:
                         tags = self.lex.fuzzy_vocab[cand]
                         if tags not in hit:
                             hit.append(tags)
+            if len(self._fuzzy_cache) > 20000:
+                self._fuzzy_cache.clear()
             self._fuzzy_cache[word] = hit
         return hit
 
