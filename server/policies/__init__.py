@@ -1,0 +1,1 @@
+"""Starting policies shipped with the server (data files)."""

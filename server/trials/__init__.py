@@ -1,0 +1,1 @@
+"""Trial configs shipped with the server (data files)."""
