@@ -21,6 +21,7 @@ from browser_helpers import LAPTOP
 
 EXTERNAL = os.environ.get("SOCIALDM_WEB_BASE_URL")  # test an already running server instead of starting one
 ADMIN_TOKEN = os.environ["SOCIALDM_ADMIN_TOKEN"] if EXTERNAL else "web-test-token-9f3b2c"
+EXPERT = "expert"  # the condition name the tests ask for when they need predictable replies
 CHROMIUM = os.environ.get("SOCIALDM_CHROMIUM", "/usr/bin/chromium")
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update"]
 
@@ -37,11 +38,26 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _serve_command(port: int) -> list[str]:
+def _serve_command(port: int, trial: Path) -> list[str]:
     script = Path(sys.executable).with_name("socialdm")
-    if script.exists():
-        return [str(script), "serve", "--port", str(port)]
-    return [sys.executable, "-m", "server.cli", "serve", "--port", str(port)]
+    base = [str(script)] if script.exists() else [sys.executable, "-m", "server.cli"]
+    return [*base, "serve", "--port", str(port), "--trial", str(trial)]
+
+
+def _test_trial(folder: Path) -> Path:
+    """The demo trial plus a condition run by the handcrafted expert, so that a test can ask for a
+    dialogue manager that behaves the same every time (the learning conditions explore)."""
+    import tomllib
+
+    import yaml
+    from server.trial import DEFAULT_TRIAL
+
+    cfg = tomllib.loads(DEFAULT_TRIAL.read_text(encoding="utf-8"))
+    cfg["trial_id"] = "towninfo-web-test"
+    cfg["conditions"].append({"name": EXPERT, "learner": "expert", "learning": False})
+    path = folder / "trial.yaml"
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False), encoding="utf-8")
+    return path
 
 
 @pytest.fixture(scope="session")
@@ -65,7 +81,7 @@ def live_server(tmp_path_factory) -> str:
         "SOCIALDM_DATABASE_URL": f"sqlite:///{tmp}/t.sqlite3",
     }
     log = open(tmp / "server.log", "w+b")
-    proc = subprocess.Popen(_serve_command(port), env=env, stdout=log, stderr=subprocess.STDOUT, cwd=tmp)
+    proc = subprocess.Popen(_serve_command(port, _test_trial(tmp)), env=env, stdout=log, stderr=subprocess.STDOUT, cwd=tmp)
     base = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 90
     try:

@@ -76,7 +76,7 @@ def session_id(page) -> str:
 def give_consent(page, base: str, shots, scenario: str, api) -> dict:
     """Open the page, check the consent text against the trial, agree; return the stored session."""
     trial = api.get("/trial").json()
-    page.goto(f"{base}/?scenario_id={scenario}")
+    page.goto(f"{base}/?scenario_id={scenario}&condition=expert")
     agree = page.get_by_role("button", name="I agree", exact=True)
     expect(agree).to_be_visible()
     first_line = trial["consent"]["text"].split("\n")[0].strip()[:40]
@@ -171,11 +171,14 @@ def test_typed_dialogue_with_ratings_reload_and_questionnaire(page, live_server,
             expect(page.locator(f"#log .msg.system[data-index='{changed}']").get_by_role("button", name="Thumbs down")).to_have_attribute("aria-pressed", "true")
 
     assert offered, "the system never offered a venue"
+    assert reply["ended"] or user.said_bye
     if reply["ended"]:
         page.get_by_role("button", name="Continue to the last questions").click()
     else:
         page.get_by_role("button", name="I'm done", exact=True).click()
-    code = finish_questionnaire(page, tmp_path, success=True, rating=4)
+    with page.expect_response(lambda r: r.url.endswith("/end")) as end:
+        code = finish_questionnaire(page, tmp_path, success=True, rating=4)
+    assert end.value.json()["success"] is True, "the scenario was not completed"
 
     stored = api.get(f"/sessions/{sid}").json()
     assert stored["answered"] and stored["ended"]
