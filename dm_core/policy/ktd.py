@@ -85,20 +85,30 @@ class KTDConfig:
         return cls(**d)
 
 
-def chol_downdate(chol: np.ndarray, w: np.ndarray, rest: float) -> np.ndarray:
+def chol_downdate(chol: np.ndarray, w: np.ndarray, rest: float, row_block: int | None = None) -> np.ndarray:
     """Cholesky factor of L(I − w wᵀ)Lᵀ, given ``rest`` = 1 − |w|² (> 0), as L·M in O(p²).
 
     M is lower-triangular with M_jj = √(t_j/t_{j−1}) and M_ij = −w_i w_j / √(t_{j−1} t_j) (i > j), where
     t_j = 1 − Σ_{i≤j} w_i², computed from the end as ``rest`` + Σ_{i>j} w_i² to keep small t accurate.
+    Column j of L·M is d_j L_j − e_j Σ_{i>j} w_i L_i: a reverse cumulative sum over columns, done on row
+    blocks restricted to their nonzero (lower-triangular) columns.
     """
+    p = len(w)
     w2 = w * w
     t = rest + np.concatenate((np.cumsum(w2[::-1])[::-1][1:], [0.0]))
     t_prev = t + w2
     d = np.sqrt(t / t_prev)
     e = w / np.sqrt(t * t_prev)
-    tail = np.cumsum((chol * w)[:, ::-1], axis=1)[:, ::-1]
-    out = chol * d
-    out[:, :-1] -= tail[:, 1:] * e[:-1]
+    out = np.empty_like(chol)
+    row_block = row_block or max(64, p // 8)
+    for r0 in range(0, p, row_block):
+        r1 = min(p, r0 + row_block)
+        blk = chol[r0:r1, :r1]
+        tail = np.cumsum((blk * w[:r1])[:, ::-1], axis=1)[:, ::-1]
+        o = out[r0:r1, :r1]
+        np.multiply(blk, d[:r1], out=o)
+        o[:, :-1] -= tail[:, 1:] * e[:r1 - 1]
+        out[r0:r1, r1:] = 0.0
     return out
 
 
