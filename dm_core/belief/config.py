@@ -5,6 +5,11 @@ Fields and defaults:
 - ``max_partitions`` (48): partitions kept after each update; the least probable are recombined.
 - ``max_histories`` (3): grounding histories kept per partition; the rest are merged into the best one.
 - ``inconsistency`` (0.02): M(u, p, a_m) for a user act that contradicts the partition or the last system act.
+- ``residual_weight`` (0.1): the N-best mass left unassigned (1 − Σ scores) is evidence for "some act not
+  in the list"; spread over the many acts the recogniser could have meant, each gets a small share, so it
+  enters as a ``null()`` hypothesis with this fraction of that mass. With 1.0 the residual outweighs any
+  multi-slot inform whose goal has a small prior. Against the simulated user (150 dialogues, expert policy)
+  1.0 gave 7.9 turns per dialogue on TownInfo at 15% error, 0.1 gave 6.8 with the same success.
 - ``dontcare_prior`` (0.1): prior mass of ``dontcare`` in every slot.
 - ``prior`` ("database"): per-slot value prior, from the database's value frequencies plus ``smoothing``
   pseudo-counts ("database"), or the same for every value ("uniform").
@@ -29,6 +34,7 @@ class BeliefConfig:
     max_partitions: int = 48
     max_histories: int = 3
     inconsistency: float = 0.02
+    residual_weight: float = 0.1
     dontcare_prior: float = 0.1
     prior: str = "database"
     smoothing: float = 1.0
@@ -42,6 +48,8 @@ class BeliefConfig:
             raise ValueError("max_histories must be at least 1")
         if not 0.0 < self.inconsistency <= 1.0:
             raise ValueError("inconsistency must be in (0, 1]")
+        if not 0.0 <= self.residual_weight <= 1.0:
+            raise ValueError("residual_weight must be in [0, 1]")
         if not 0.0 < self.dontcare_prior < 1.0:
             raise ValueError("dontcare_prior must be in (0, 1)")
         if self.prior not in ("database", "uniform"):

@@ -155,7 +155,7 @@ class HISBelief:
         if total > 1.0:
             merged = {k: (u, s / total) for k, (u, s) in merged.items()}
             total = 1.0
-        residual = 1.0 - total
+        residual = (1.0 - total) * self.config.residual_weight
         if residual > 1e-9:
             prev = merged.get(NULL_ACT)
             merged[NULL_ACT] = (prev[0] if prev else read_user_act(NULL_ACT), residual + (prev[1] if prev else 0.0))

@@ -47,7 +47,7 @@ def make_policy(condition: Condition, domain: Domain) -> Policy:
         from dm_core.policy import ExpertPolicy
         return ExpertPolicy()
     if condition.learner == "random":
-        from dm_core.experiments.reference import RandomPolicy
+        from dm_core.policy.base import RandomPolicy
         return RandomPolicy()
     from dm_core.policy.learned import make_learned_policy
     return make_learned_policy(domain, learner=condition.learner, exploration=condition.exploration,

@@ -59,6 +59,17 @@ def _merge(acts: Sequence[Act]) -> list[Act]:
     return out
 
 
+def _spell_reqalts(acts: Sequence[Act]) -> list[Act]:
+    """Say a restated constraint with ``reqalts`` the way the parser and NLG write it: ``inform(...)|reqalts()``."""
+    out: list[Act] = []
+    for a in acts:
+        if a.type == "reqalts" and a.items:
+            out += [Act("inform", a.items), Act("reqalts")]
+        else:
+            out.append(a)
+    return out
+
+
 class AgendaUser:
     """A simulated user with state (agenda, goal); ``reset`` then ``respond`` to each system act."""
 
@@ -363,7 +374,7 @@ class AgendaUser:
             if top.type == "bye":
                 break
             self._remove(lambda b: b.type == top.type and b.slots() == top.slots())
-        acts = _merge(out) or [Act("null")]
+        acts = _merge(_spell_reqalts(out)) or [Act("null")]
         for a in acts:
             if a.type in _TELLING:
                 self.told.update(s for s, _ in a.pairs())

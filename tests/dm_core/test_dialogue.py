@@ -55,22 +55,46 @@ def test_typed_camrestaurants_dialogue(camrest):
     assert turns[-1].ended_by == "user"
 
 
+def _noisy_user(domain, goal, requests):
+    """A scripted user that answers each system act from its goal with a two-entry N-best list."""
+    asked = list(requests)
+
+    def answer(system_act):
+        out = []
+        for a in acts.parse(system_act):
+            name = a.value_of("name")
+            if a.type == "inform" and name and name != "none":
+                venue = domain.db.by_name(name)
+                if not VenueDB.matches(venue, goal):
+                    return [("negate()", 0.7), ("affirm()", 0.1)]
+                told = [s for s, _ in a.pairs()]
+                missing = [r for r in asked if r not in told]
+                return [(f"request({missing[0]})", 0.8)] if missing else [("thankyou()|bye()", 0.9)]
+            if a.type in ("confirm", "confreq"):
+                right = all(goal.get(s, "dontcare") == v for s, v in a.pairs())
+                out.append(("affirm()" if right else "negate()", 0.7))
+            if a.type in ("request", "confreq") and a.bare_slots():
+                slot = a.bare_slots()[0]
+                value = goal.get(slot, "dontcare")
+                wrong = next(v for v in domain.values(slot) if v != value)
+                return [(f"inform({slot}={value})", 0.6), (f"inform({slot}={wrong})", 0.3)]
+            if a.type == "select":
+                slot = a.pairs()[0][0]
+                return [(f"inform({slot}={goal.get(slot, 'dontcare')})", 0.7)]
+        return out or [(f"inform(type={goal['type']})", 0.7), ("inform(type=hotel)", 0.2)]
+
+    return answer
+
+
 def test_user_act_nbest_dialogue_towninfo(towninfo):
-    nbests = [
-        [("inform(type=bar)", 0.7), ("inform(type=hotel)", 0.2)],
-        [("inform(area=west)", 0.6), ("inform(area=east)", 0.3)],
-        [("inform(drinks=beer)", 0.8)],
-        [("affirm()", 0.7), ("negate()", 0.1)],
-        [("inform(area=west)", 0.6)],
-        [("inform(near=dontcare)", 0.7), ("inform(pricerange=dontcare)", 0.2)],
-        [("inform(pricerange=dontcare)", 0.7)],
-        [("inform(music=dontcare)", 0.7)],
-        [("request(phone)", 0.8), ("request(addr)", 0.1)],
-        [("thankyou()|bye()", 0.9)],
-    ]
-    dlg, turns = _run(towninfo, nbests, kind="acts")
-    assert _succeeded(towninfo, turns, {"type": "bar", "area": "west", "drinks": "beer"}, ["phone"])
-    assert turns[-1].ended
+    goal = {"type": "bar", "area": "west", "drinks": "beer"}
+    user = _noisy_user(towninfo, goal, ["phone"])
+    dlg = Dialogue(towninfo, ExpertPolicy(), rng=np.random.default_rng(0))
+    turns = [dlg.start()]
+    while not turns[-1].ended and len(turns) < 25:
+        turns.append(dlg.step(acts=user(turns[-1].act)))
+    assert _succeeded(towninfo, turns, goal, ["phone"])
+    assert turns[-1].ended and len(turns) < 25
 
 
 def test_asr_nbest_dialogue_camrestaurants(camrest):

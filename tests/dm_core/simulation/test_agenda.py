@@ -85,7 +85,7 @@ def test_a_wrong_offer_is_rejected_with_the_violated_constraint(towninfo, user, 
     venue, goal = express
     bad = next(v for v in towninfo.db.venues if v["type"] == venue["type"] and v["area"] != venue["area"]
                and v["pricerange"] == venue["pricerange"])
-    assert user.respond(offer_act(bad, [])) == f"reqalts(area={venue['area']})"
+    assert user.respond(offer_act(bad, [])) == f"inform(area={venue['area']})|reqalts()"
     assert user.respond(offer_act(bad, ["area"])) == f"negate(area={venue['area']})"
     assert user.useless == 1  # offering a rejected venue again wastes a turn
     assert not user.done()
@@ -202,7 +202,7 @@ def test_a_system_offering_wrong_venues_fails(towninfo):
                 break
         assert not task_success(goal, towninfo, system)
         assert not any("thankyou" in s for s in said)
-        assert all(parse(s)[0].type in ("reqalts", "negate", "bye") for s in said[1:])
+        assert all({a.type for a in parse(s)} & {"reqalts", "negate", "bye"} for s in said[1:])
 
 
 def test_the_user_is_deterministic_per_seed(camrest):
