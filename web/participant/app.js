@@ -93,8 +93,11 @@ function query(...names) {
 
 // ---------- the conversation log ----------
 
+let atBottom = true;
+
 function scrollToEnd() {
   els.log.scrollTop = els.log.scrollHeight;
+  atBottom = true;
 }
 
 function addUser(text, { spoken = false, pending = false } = {}) {
@@ -457,6 +460,10 @@ async function submitQuestions(e) {
 // ---------- wiring ----------
 
 function wire() {
+  els.log.addEventListener("scroll", () => {
+    atBottom = els.log.scrollHeight - els.log.scrollTop - els.log.clientHeight < 24;
+  });
+  new ResizeObserver(() => { if (atBottom) els.log.scrollTop = els.log.scrollHeight; }).observe(els.log);
   els.agree.addEventListener("click", startSession);
   els.start.addEventListener("click", () => {
     chatView();
