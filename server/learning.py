@@ -12,6 +12,7 @@ from sqlalchemy.orm import Session
 
 from dm_core.domain import Domain
 from server import engine, repository as repo
+from server.jsonsafe import clean
 from server.models import PolicySnapshot, PolicyUpdate
 from server.trial import ConditionConfig
 
@@ -99,15 +100,16 @@ class Learning:
         cond.head_seq = seq
         rt.seq = seq
         if seq % self.checkpoint_every == 0:
+            repo.prune_checkpoints(s, rt.condition_id, before=seq - self.checkpoint_every)
             repo.add(s, PolicySnapshot(condition_id=rt.condition_id, kind="checkpoint", seq=seq,
-                                       state=rt.policy.to_dict()))
+                                       state=clean(rt.policy.to_dict())))
         return seq, accepted
 
     def snapshot(self, s: Session, rt: Runtime, label: str | None) -> PolicySnapshot:
         cond = repo.get_condition(s, rt.condition_id, lock=True)
         self.sync(s, rt, cond.head_seq)
         return repo.add(s, PolicySnapshot(condition_id=rt.condition_id, kind="snapshot", label=label,
-                                          seq=cond.head_seq, state=rt.policy.to_dict()))
+                                          seq=cond.head_seq, state=clean(rt.policy.to_dict())))
 
     def rollback(self, s: Session, rt: Runtime, snapshot: PolicySnapshot) -> int:
         """Return to a snapshot's policy by appending a rollback entry (so every worker agrees)."""

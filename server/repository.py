@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any, Sequence
 
-from sqlalchemy import Select, and_, case, func, select, update
+from sqlalchemy import Select, and_, case, delete, func, select, update
 from sqlalchemy.orm import Session
 
 from server.models import (Appraisal, Condition, ConsentRecord, DialogueSession, EndAnswer, Participant,
@@ -146,6 +146,13 @@ def latest_state(s: Session, condition_id: int, upto: int) -> PolicySnapshot | N
     q = (select(PolicySnapshot).where(PolicySnapshot.condition_id == condition_id, PolicySnapshot.seq <= upto)
          .order_by(PolicySnapshot.seq.desc(), PolicySnapshot.id.desc()).limit(1))
     return s.scalars(q).first()
+
+
+def prune_checkpoints(s: Session, condition_id: int, before: int) -> None:
+    """Drop automatic checkpoints older than ``before`` (the version-0 one and admin snapshots stay)."""
+    s.execute(delete(PolicySnapshot).where(PolicySnapshot.condition_id == condition_id,
+                                           PolicySnapshot.kind == "checkpoint", PolicySnapshot.seq > 0,
+                                           PolicySnapshot.seq < before))
 
 
 def get_snapshot(s: Session, snapshot_id: int) -> PolicySnapshot | None:

@@ -2,10 +2,18 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
+
+def _no_nul(v: str) -> str:
+    if "\x00" in v:
+        raise ValueError("must not contain NUL characters")
+    return v
+
+
+Str = Annotated[str, AfterValidator(_no_nul)]
 Id = Field(min_length=1, max_length=128)
 
 
@@ -14,27 +22,27 @@ class _Body(BaseModel):
 
 
 class SessionCreate(_Body):
-    participant_id: str | None = Field(default=None, min_length=1, max_length=256)
-    condition: str | None = Field(default=None, max_length=64)
-    scenario_id: str | None = Field(default=None, max_length=64)
-    consent_version: str | None = Field(default=None, max_length=64)
+    participant_id: Str | None = Field(default=None, min_length=1, max_length=256)
+    condition: Str | None = Field(default=None, max_length=64)
+    scenario_id: Str | None = Field(default=None, max_length=64)
+    consent_version: Str | None = Field(default=None, max_length=64)
 
 
 class Hypothesis(_Body):
-    transcript: str
+    transcript: Str
     confidence: float = Field(ge=0.0, le=1.0, allow_inf_nan=False)
 
 
 class ActHypothesis(_Body):
-    acts: str = Field(max_length=2000)
+    acts: Str = Field(max_length=2000)
     score: float = Field(ge=0.0, le=1.0, allow_inf_nan=False)
 
 
 class TurnCreate(_Body):
     """Exactly one of typed ``text``, an ASR ``nbest`` list, or a user-act N-best ``acts``."""
 
-    turn_id: str = Id
-    text: str | None = None
+    turn_id: Str = Id
+    text: Str | None = None
     nbest: list[Hypothesis] | None = None
     acts: list[ActHypothesis] | None = None
 
@@ -55,19 +63,19 @@ class TurnCreate(_Body):
 
 
 class AppraisalCreate(_Body):
-    feedback_id: str = Id
+    feedback_id: Str = Id
     value: Literal[1, -1]
 
 
 class EndCreate(_Body):
     task_success: bool | None = None
     rating: int | None = Field(default=None, ge=1, le=5)
-    comment: str | None = Field(default=None, max_length=5000)
+    comment: Str | None = Field(default=None, max_length=5000)
 
 
 class SnapshotCreate(_Body):
-    label: str | None = Field(default=None, max_length=200)
+    label: Str | None = Field(default=None, max_length=200)
 
 
 class RollbackCreate(_Body):
-    snapshot_id: int = Field(ge=1)
+    snapshot_id: int = Field(ge=1, le=2**31 - 1)

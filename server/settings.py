@@ -30,7 +30,7 @@ class Settings(BaseSettings):
     rate_limit_per_minute: int = 600
     idle_timeout_s: int | None = Field(default=None, description="overrides the trial's idle timeout")
     sweep_interval_s: float = 30.0
-    checkpoint_every: int = 50
+    checkpoint_every: int = 200
     sqlite_busy_timeout_ms: int = 30000
 
     def check(self) -> None:

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Literal
+from typing import Annotated, Literal
 
-from fastapi import APIRouter, Depends, Query
+from fastapi import APIRouter, Depends, Path, Query
 from fastapi.responses import StreamingResponse
 
 from server import export
@@ -13,6 +13,9 @@ from server.api.deps import Admin
 from server.auth import require_admin
 from server.schemas import RollbackCreate, SnapshotCreate
 
+MAX_ID = 2**31 - 1
+ConditionId = Annotated[int, Path(ge=1, le=MAX_ID)]
+FilterId = Annotated[int | None, Query(ge=1, le=MAX_ID)]
 router = APIRouter(prefix="/api/v1/admin", tags=["admin"], dependencies=[Depends(require_admin)])
 
 
@@ -27,45 +30,45 @@ def conditions(admin: Admin) -> list[dict]:
 
 
 @router.get("/conditions/{condition_id}/metrics")
-def metrics(condition_id: int, admin: Admin) -> dict:
+def metrics(condition_id: ConditionId, admin: Admin) -> dict:
     return admin.metrics(condition_id)
 
 
 @router.post("/conditions/{condition_id}/freeze")
-def freeze(condition_id: int, admin: Admin) -> dict:
+def freeze(condition_id: ConditionId, admin: Admin) -> dict:
     return admin.set_frozen(condition_id, True)
 
 
 @router.post("/conditions/{condition_id}/unfreeze")
-def unfreeze(condition_id: int, admin: Admin) -> dict:
+def unfreeze(condition_id: ConditionId, admin: Admin) -> dict:
     return admin.set_frozen(condition_id, False)
 
 
 @router.post("/conditions/{condition_id}/snapshot")
-def snapshot(condition_id: int, admin: Admin, body: SnapshotCreate | None = None) -> dict:
+def snapshot(condition_id: ConditionId, admin: Admin, body: SnapshotCreate | None = None) -> dict:
     return admin.snapshot(condition_id, (body or SnapshotCreate()).label)
 
 
 @router.get("/conditions/{condition_id}/snapshots")
-def snapshots(condition_id: int, admin: Admin) -> list[dict]:
+def snapshots(condition_id: ConditionId, admin: Admin) -> list[dict]:
     return admin.snapshots(condition_id)
 
 
 @router.post("/conditions/{condition_id}/rollback")
-def rollback(condition_id: int, body: RollbackCreate, admin: Admin) -> dict:
+def rollback(condition_id: ConditionId, body: RollbackCreate, admin: Admin) -> dict:
     return admin.rollback(condition_id, body.snapshot_id)
 
 
 @router.get("/sessions")
-def sessions(admin: Admin, condition_id: int | None = None,
+def sessions(admin: Admin, condition_id: FilterId = None,
              outcome: Literal["success", "failure", "open"] | None = None, since: datetime | None = None,
-             until: datetime | None = None, limit: int = Query(100, ge=1, le=1000), offset: int = Query(0, ge=0)) -> list[dict]:
+             until: datetime | None = None, limit: int = Query(100, ge=1, le=1000), offset: int = Query(0, ge=0, le=10**9)) -> list[dict]:
     return admin.sessions(condition_id=condition_id, outcome=outcome, since=since, until=until, limit=limit,
                           offset=offset)
 
 
 @router.get("/sessions/{session_id}")
-def session_log(session_id: str, admin: Admin) -> dict:
+def session_log(session_id: Annotated[str, Path(max_length=64)], admin: Admin) -> dict:
     return admin.session_log(session_id)
 
 
@@ -75,7 +78,7 @@ def _filters(trial_id: str | None, condition_id: int | None, since: datetime | N
 
 @router.get("/export")
 def export_turns(admin: Admin, format: Literal["jsonl", "csv", "parquet"] = "jsonl", trial_id: str | None = None,
-                 condition_id: int | None = None, since: datetime | None = None,
+                 condition_id: FilterId = None, since: datetime | None = None,
                  until: datetime | None = None) -> StreamingResponse:
     rows = export.rows(admin.db, **_filters(trial_id, condition_id, since, until))
     body = {"jsonl": export.stream_jsonl, "csv": export.stream_csv, "parquet": export.stream_parquet}[format](rows)
@@ -85,6 +88,6 @@ def export_turns(admin: Admin, format: Literal["jsonl", "csv", "parquet"] = "jso
 
 
 @router.get("/export/manifest")
-def export_manifest(admin: Admin, trial_id: str | None = None, condition_id: int | None = None,
+def export_manifest(admin: Admin, trial_id: str | None = None, condition_id: FilterId = None,
                     since: datetime | None = None, until: datetime | None = None) -> dict:
     return export.manifest(admin.db, _filters(trial_id, condition_id, since, until))

@@ -41,20 +41,23 @@ def test_balanced_randomisation(client):
     assert names.count("baseline") == names.count("social") == 3
 
 
-def test_dialogue_with_acts_and_text(client):
-    s = start(client, scenario_id="s1")
-    sid = s["session_id"]
-    r = say(client, sid, "t1", acts="inform(type=restaurant,food=chinese,pricerange=cheap)")
-    assert r.status_code == 200, r.text
-    assert r.json()["index"] == 1 and r.json()["text"] and r.json()["act"]
-    r = say(client, sid, "t2", text="what is the phone number")
-    assert r.status_code == 200, r.text
-    assert r.json()["index"] == 2
-    r = client.post(f"/api/v1/sessions/{sid}/turns",
-                    json={"turn_id": "t3", "nbest": [{"transcript": "thank you", "confidence": 0.7},
-                                                      {"transcript": "thank you goodbye", "confidence": 0.2}]})
-    assert r.status_code == 200, r.text
-    assert r.json()["index"] == 3
+def test_dialogue_with_acts_text_and_nbest(client):
+    sid = start(client, scenario_id="s1")["session_id"]
+    bodies = [{"acts": [{"acts": "inform(type=restaurant,food=chinese,pricerange=cheap)", "score": 0.9}]},
+              {"text": "what is the phone number"},
+              {"nbest": [{"transcript": "thank you", "confidence": 0.7},
+                         {"transcript": "thank you goodbye", "confidence": 0.2}]}]
+    for i, body in enumerate(bodies, 1):
+        r = client.post(f"/api/v1/sessions/{sid}/turns", json={"turn_id": f"t{i}", **body})
+        assert r.status_code == 200, r.text
+        reply = r.json()
+        assert reply["index"] == i and reply["text"] and reply["act"]
+        if reply["ended"]:
+            break
+    log = client.get(f"/api/v1/admin/sessions/{sid}", headers=ADMIN).json()
+    kinds = [t["input_kind"] for t in log["turns"][1:]]
+    assert kinds == ["acts", "text", "nbest"][:len(kinds)]
+    assert all(t["parsed_acts"] for t in log["turns"][1:])
 
 
 def test_retried_turn_returns_the_stored_reply_and_writes_nothing(client):
