@@ -107,6 +107,8 @@ function conditionRow(c) {
 
 function renderTrials() {
   const box = $("trials");
+  const focused = box.contains(document.activeElement) ? document.activeElement : null;
+  const keep = focused && { row: focused.closest("tr")?.dataset.condition, index: [...focused.closest("tr")?.querySelectorAll("button") ?? []].indexOf(focused) };
   const byTrial = new Map(s.trials.map((t) => [t.trial_id, []]));
   for (const c of s.conditions) {
     if (!byTrial.has(c.trial_id)) byTrial.set(c.trial_id, []);
@@ -124,6 +126,7 @@ function renderTrials() {
         h("tbody", {}, conds.length ? conds.map(conditionRow) : h("tr", {}, h("td", { colspan: 11, class: "muted" }, "No conditions.")))))));
   }
   box.replaceChildren(...(nodes.length ? nodes : [h("p", { class: "muted" }, "No trials yet.")]));
+  if (keep?.row) box.querySelectorAll(`tr[data-condition="${CSS.escape(keep.row)}"] button`)[keep.index]?.focus();
 }
 
 async function toggleFreeze(c) {
