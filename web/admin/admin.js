@@ -90,7 +90,7 @@ async function refreshOverview() {
 
 function conditionRow(c) {
   return h("tr", { "data-condition": c.condition_id },
-    h("th", { scope: "row" }, c.name || c.condition_id, c.name && c.name !== c.condition_id ? h("span", { class: "muted small" }, ` ${c.condition_id}`) : null),
+    h("th", { scope: "row" }, c.name || c.condition_id, c.name && c.name !== c.condition_id ? h("span", { class: "muted small" }, ` #${c.condition_id}`) : null),
     h("td", {}, c.learner ?? "—"),
     h("td", {}, c.shaping ?? "—"),
     h("td", {}, h("span", { class: c.frozen ? "badge frozen" : "badge live" }, c.frozen ? "frozen" : "learning")),
