@@ -38,7 +38,7 @@ def conditions_of(s: Session, trial_id: str | None = None) -> Sequence[Condition
 def get_condition(s: Session, condition_id: int, lock: bool = False) -> Condition | None:
     q = select(Condition).where(Condition.id == condition_id)
     if lock:
-        q = q.with_for_update()
+        q = q.with_for_update().execution_options(populate_existing=True)
     return s.scalars(q).first()
 
 
@@ -74,7 +74,7 @@ def add_consent(s: Session, **fields: Any) -> ConsentRecord:
 def get_session(s: Session, session_id: str, lock: bool = False) -> DialogueSession | None:
     q = select(DialogueSession).where(DialogueSession.id == session_id)
     if lock:
-        q = q.with_for_update()
+        q = q.with_for_update().execution_options(populate_existing=True)
     return s.scalars(q).first()
 
 
