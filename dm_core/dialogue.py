@@ -8,7 +8,7 @@ bye, on a user bye (the system replies ``bye()``), or after ``max_turns`` system
 from __future__ import annotations
 
 import inspect
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Sequence
 
 import numpy as np
@@ -114,6 +114,7 @@ class Dialogue:
         self.explore = bool(explore)
         self.feature_map: FeatureMap = getattr(policy, "feature_map", None) or FeatureMap()
         self.turn_index = -1
+        self.appraisal_sum = 0.0
         self.last_turn: SystemTurn | None = None
         self.ended = False
         self.ended_by: str | None = None
@@ -129,7 +130,7 @@ class Dialogue:
         """The system's opening turn (index 0): always a greeting."""
         if self.last_turn is not None:
             raise RuntimeError("dialogue already started")
-        state = summarise(self.belief, self.domain)
+        state = self._summarise()
         mask = np.zeros(len(SUMMARY_ACTIONS), dtype=bool)
         mask[action_index("greet")] = True
         i = action_index("greet")
@@ -159,6 +160,20 @@ class Dialogue:
             raise ValueError("user-act N-best must be non-empty with scores summing to at most 1")
         return out
 
+    def appraise(self, value: float) -> None:
+        """Record the user's final rating (+1/−1) of the last system turn; call it before the next ``observe``.
+
+        The running sum enters the summary state (``appraisal_sum``), the social score of shaping variant A.
+        """
+        value = float(value)
+        if not np.isfinite(value):
+            raise ValueError("appraisal must be a finite number")
+        self.appraisal_sum += value
+
+    def _summarise(self) -> SummaryState:
+        state = summarise(self.belief, self.domain)
+        return replace(state, appraisal_sum=self.appraisal_sum) if self.appraisal_sum else state
+
     def observe(self, text: str | None = None, asr: Sequence | None = None,
                 acts: Sequence | None = None) -> tuple[SummaryState, np.ndarray]:
         """Take the user's turn and update the belief; returns the summary state and the action mask."""
@@ -170,7 +185,7 @@ class Dialogue:
             raise RuntimeError("observe() called twice without respond()")
         nbest = self._user_nbest(text, asr, acts)
         self.belief.update(None, nbest)
-        state = summarise(self.belief, self.domain)
+        state = self._summarise()
         mask = action_mask(state, self.belief, self.domain)
         user_bye = sum(p for a, p in nbest if "bye" in acts_types(a)) >= BYE_MASS
         if user_bye:
@@ -224,7 +239,7 @@ class Dialogue:
         if self._pending is not None:
             raise RuntimeError("cannot save between observe() and respond()")
         return {"version": 1, "domain": self.domain.key, "belief": self.belief.to_dict(),
-                "turn_index": self.turn_index, "max_turns": self.max_turns, "explore": self.explore,
+                "turn_index": self.turn_index, "appraisal_sum": self.appraisal_sum, "max_turns": self.max_turns, "explore": self.explore,
                 "last_turn": self.last_turn.to_dict() if self.last_turn else None,
                 "ended": self.ended, "ended_by": self.ended_by, "rng": _rng_state(self.rng)}
 
@@ -240,6 +255,7 @@ class Dialogue:
                   max_turns=d.get("max_turns", 30), rng=_rng_from_state(d["rng"]), explore=d.get("explore", True))
         dlg.belief = HISBelief.from_dict(domain, d["belief"])
         dlg.turn_index = int(d["turn_index"])
+        dlg.appraisal_sum = float(d.get("appraisal_sum", 0.0))
         dlg.last_turn = SystemTurn.from_dict(d["last_turn"]) if d.get("last_turn") else None
         dlg.ended, dlg.ended_by = bool(d.get("ended", False)), d.get("ended_by")
         return dlg

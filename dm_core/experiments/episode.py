@@ -54,6 +54,8 @@ def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper:
         psi = int(reply.appraisal)
         pos += psi > 0
         neg += psi < 0
+        if psi:
+            dialogue.appraise(psi)
         nxt = dialogue.step(acts=reply.nbest)
         system_acts.append(nxt.act)
         user_ended = nxt.ended and nxt.ended_by in ("user", "limit")

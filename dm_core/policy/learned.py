@@ -91,12 +91,17 @@ class LearnedPolicy(Policy):
 
 
 def make_learned_policy(domain: Domain, learner: str = "ktdq", exploration: dict[str, Any] | None = None,
-                        ktd: dict[str, Any] | KTDConfig | None = None, frozen: bool = False) -> LearnedPolicy:
-    """A fresh learner (θ = 0, P = prior_var·I) on the default summary feature map."""
+                        ktd: dict[str, Any] | KTDConfig | None = None, frozen: bool = False,
+                        score_feature: bool = False) -> LearnedPolicy:
+    """A fresh learner (θ = 0, P = prior_var·I) on the default summary feature map.
+
+    ``score_feature`` adds the dialogue's appraisal sum to ψ(s): needed for the cumulative-potential shaping
+    (variant A) to keep the optimal policy (see ``dm_core.summary.features``).
+    """
     cls = _LEARNERS.get(learner)
     if cls is None:
         raise ValueError(f"unknown learner {learner!r} (expected one of {sorted(_LEARNERS)})")
     config = ktd if isinstance(ktd, KTDConfig) else KTDConfig.from_dict(ktd)
-    fm = FeatureMap()
+    fm = FeatureMap(score_feature=score_feature)
     return LearnedPolicy(domain, fm, cls(fm.n_actions, fm.n_features, config),
                          make_exploration(exploration or DEFAULT_EXPLORATION), frozen=frozen)

@@ -10,7 +10,9 @@ Mask rules (True = allowed):
 - offeralt: something has been offered already (a venue or a no-match);
 - inform: a real venue is in focus and the user's requests are pending;
 - reqmore: a real venue is in focus;
-- bye: always, so that no state is dead.
+- bye: once something has been offered (a venue or a no-match), when the user says bye or thanks, or from
+  turn ``BYE_ANYWAY_TURN`` on; closing an information dialogue before anything was offered makes no sense,
+  and without this rule an untrained learner can settle on hanging up at once (−1 beats a long failure).
 """
 
 from __future__ import annotations
@@ -48,6 +50,9 @@ def select_slot(h1: Any, h2: Any) -> str | None:
     return diff[0] if len(diff) == 1 else None
 
 
+BYE_ANYWAY_TURN = 12
+
+
 def action_mask(state: Any, belief: Any, domain: Domain) -> np.ndarray:
     """Boolean mask over SUMMARY_ACTIONS (see the module docstring for the rules)."""
     h1, h2 = top_two(belief)
@@ -64,6 +69,10 @@ def action_mask(state: Any, belief: Any, domain: Domain) -> np.ndarray:
         "offeralt": bool(belief.offered) or bool(belief.offered_history),
         "inform": focus and bool(pending_requests(belief)),
         "reqmore": focus,
-        "bye": True,
+        "bye": (bool(belief.offered) or bool(belief.offered_history) or state.last_uact in ("bye", "thankyou")
+                or state.turn >= BYE_ANYWAY_TURN),
     }
-    return np.array([allowed[a] for a in SUMMARY_ACTIONS], dtype=bool)
+    mask = np.array([allowed[a] for a in SUMMARY_ACTIONS], dtype=bool)
+    if not mask.any():
+        mask[SUMMARY_ACTIONS.index("bye")] = True
+    return mask

@@ -6,7 +6,10 @@
   {0, 0.5, 1}²), width ``rbf_sigma`` (default 0.3);
 - 14 one-hot last-uact (``UACT_TYPES``), 4 one-hot p-status, 7 one-hot h-status;
 - 1 requests pending;
-- 3 one-hot turn buckets, split at ``turn_edges`` (default turns 0–2, 3–7, 8+).
+- 3 one-hot turn buckets, split at ``turn_edges`` (default turns 0–2, 3–7, 8+);
+- with ``score_feature=True``, 1 more: the dialogue's appraisal sum. Shaping with the cumulative potential
+  Φ(x) = λ·Σψ (paper §2.12 A) is policy-invariant only when the learner's state x includes that score; the
+  shaped optimum is Q*(s,a) − λ·score, which this raw feature represents exactly.
 """
 
 from __future__ import annotations
@@ -23,8 +26,9 @@ class FeatureMap:
     """ψ(s) of dimension ``n_features``; Q(s,·) = Θ ψ(s) with Θ = θ.reshape(n_actions, n_features)."""
 
     def __init__(self, actions: Sequence[str] = SUMMARY_ACTIONS, rbf_centres: Sequence[float] = (0.0, 0.5, 1.0),
-                 rbf_sigma: float = 0.3, turn_edges: Sequence[int] = (3, 8)) -> None:
+                 rbf_sigma: float = 0.3, turn_edges: Sequence[int] = (3, 8), score_feature: bool = False) -> None:
         self.actions = tuple(actions)
+        self.score_feature = bool(score_feature)
         self.rbf_centres = tuple(float(c) for c in rbf_centres)
         self.rbf_sigma = float(rbf_sigma)
         self.turn_edges = tuple(int(t) for t in turn_edges)
@@ -40,7 +44,8 @@ class FeatureMap:
         self._o_h = self._o_p + len(P_STATUSES)
         self._o_req = self._o_h + len(H_STATUSES)
         self._o_turn = self._o_req + 1
-        self.n_features = self._o_turn + len(self.turn_edges) + 1
+        self._o_score = self._o_turn + len(self.turn_edges) + 1
+        self.n_features = self._o_score + int(self.score_feature)
         self.n_actions = len(self.actions)
         self.dim = self.n_actions * self.n_features
 
@@ -51,6 +56,8 @@ class FeatureMap:
         names += [f"h={t}" for t in H_STATUSES] + ["requests_pending"]
         bounds = (0,) + self.turn_edges
         names += [f"turn>={b}" for b in bounds]
+        if self.score_feature:
+            names.append("appraisal_sum")
         return names
 
     def features(self, state: SummaryState) -> np.ndarray:
@@ -64,6 +71,8 @@ class FeatureMap:
         psi[self._o_h + self._h[state.h_status]] = 1.0
         psi[self._o_req] = 1.0 if state.requests_pending else 0.0
         psi[self._o_turn + int(np.searchsorted(self.turn_edges, state.turn, side="right"))] = 1.0
+        if self.score_feature:
+            psi[self._o_score] = state.appraisal_sum
         return psi
 
     def phi(self, state: SummaryState, action: int | str) -> np.ndarray:
@@ -75,9 +84,10 @@ class FeatureMap:
 
     def to_dict(self) -> dict[str, Any]:
         return {"actions": list(self.actions), "rbf_centres": list(self.rbf_centres),
-                "rbf_sigma": self.rbf_sigma, "turn_edges": list(self.turn_edges)}
+                "rbf_sigma": self.rbf_sigma, "turn_edges": list(self.turn_edges), "score_feature": self.score_feature}
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "FeatureMap":
         return cls(actions=d.get("actions", SUMMARY_ACTIONS), rbf_centres=d.get("rbf_centres", (0.0, 0.5, 1.0)),
-                   rbf_sigma=d.get("rbf_sigma", 0.3), turn_edges=d.get("turn_edges", (3, 8)))
+                   rbf_sigma=d.get("rbf_sigma", 0.3), turn_edges=d.get("turn_edges", (3, 8)),
+                   score_feature=bool(d.get("score_feature", False)))

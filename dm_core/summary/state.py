@@ -24,7 +24,8 @@ H_STATUSES = ("initial", "supported", "offered", "accepted", "rejected", "notfou
 
 @dataclass(frozen=True)
 class SummaryState:
-    """b(h1), b(h2), last user act type, p-status, h-status, whether requests are pending, and the turn."""
+    """b(h1), b(h2), last user act type, p-status, h-status, whether requests are pending, the turn, and the
+    sum of the appraisals the user has given so far in this dialogue (the social score of paper §2.12 A)."""
 
     top: float
     second: float
@@ -33,6 +34,7 @@ class SummaryState:
     h_status: str
     requests_pending: bool = False
     turn: int = 0
+    appraisal_sum: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -41,7 +43,8 @@ class SummaryState:
     def from_dict(cls, d: dict[str, Any]) -> "SummaryState":
         return cls(top=float(d["top"]), second=float(d["second"]), last_uact=str(d["last_uact"]),
                    p_status=str(d["p_status"]), h_status=str(d["h_status"]),
-                   requests_pending=bool(d.get("requests_pending", False)), turn=int(d.get("turn", 0)))
+                   requests_pending=bool(d.get("requests_pending", False)), turn=int(d.get("turn", 0)),
+                   appraisal_sum=float(d.get("appraisal_sum", 0.0)))
 
 
 def uact_type(user_act: str | None) -> str:

@@ -8,12 +8,12 @@ from test_summary_state import OFFER, SOUTH_CHINESE
 
 def _allowed(belief, domain):
     mask = action_mask(summarise(belief, domain), belief, domain)
-    assert mask.dtype == bool and mask.shape == (len(SUMMARY_ACTIONS),) and mask[action_index("bye")]
+    assert mask.dtype == bool and mask.shape == (len(SUMMARY_ACTIONS),) and mask.any()
     return {a for a, ok in zip(SUMMARY_ACTIONS, mask) if ok}
 
 
 def test_start_allows_greet_only_then_never(towninfo, driven):
-    assert _allowed(HISBelief(towninfo), towninfo) == {"greet", "request", "bye"}
+    assert _allowed(HISBelief(towninfo), towninfo) == {"greet", "request"}
     assert "greet" not in _allowed(driven(towninfo, SOUTH_CHINESE[:1]), towninfo)
 
 
@@ -70,3 +70,15 @@ def test_some_action_is_always_allowed(towninfo, camrest, driven):
             b.observe_system_act("request(area)")
             b.update(None, [(f"inform({slot}={value})", float(rng.uniform(0.2, 0.9)))])
             assert _allowed(b, domain)
+
+
+def test_bye_waits_for_an_offer_a_goodbye_or_a_long_dialogue(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE[:1])
+    assert "bye" not in _allowed(b, towninfo)
+    b.observe_system_act("request(area)")
+    b.update(None, [("thankyou()|bye()", 0.9)])
+    assert "bye" in _allowed(b, towninfo)
+    b = driven(towninfo, SOUTH_CHINESE[:1])
+    b.observe_system_act("inform(name=none,type=restaurant,food=chinese)")
+    b.update(None, [("null()", 0.9)])
+    assert "bye" in _allowed(b, towninfo)
