@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
@@ -54,10 +53,9 @@ def run_train(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     results = train(policy, domain, cond, params, args.dialogues, [args.seed, 11])
     seconds = time.perf_counter() - t0
-    meta = {"trained": {"domain": domain.key, "condition": cond.to_dict(), "dialogues": args.dialogues,
-                        "error_rate": args.error_rate, "nbest": args.nbest, "profile": args.profile,
-                        "seed": args.seed, "code_version": code_version(),
-                        "command": "socialdm " + " ".join(sys.argv[1:])}}
+    meta = {"domain": domain.key, "condition": cond.to_dict(), "dialogues": args.dialogues,
+            "error_rate": args.error_rate, "nbest": args.nbest, "profile": args.profile, "seed": args.seed,
+            "code_version": code_version(), "command": "socialdm train " + _argv(args)}
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     save_policy(policy, args.out, meta=meta)
     last = results[-100:]
@@ -77,6 +75,12 @@ def run_experiment(args: argparse.Namespace) -> int:
     summary = run_study(study, out, workers=args.workers)
     print(f"wrote {summary} (and curves, dialogues.csv) for {len(study.units())} runs")
     return 0
+
+
+def _argv(args: argparse.Namespace) -> str:
+    return (f"--domain {args.domain} --condition {args.condition} --dialogues {args.dialogues} "
+            f"--error-rate {args.error_rate} --nbest {args.nbest} --profile {args.profile} --seed {args.seed} "
+            f"--out {args.out}")
 
 
 def _emit(obj: dict, as_json: bool) -> None:

@@ -127,14 +127,17 @@ def load_policy(path_or_name: str | os.PathLike, domain: Domain) -> Policy:
     return policy_from_dict(json.loads(path.read_text()), domain)
 
 
-def save_policy(policy: Policy, path: str | os.PathLike) -> None:
-    """Write a policy's dict as JSON, atomically (a crash leaves the old file or the new one)."""
+def save_policy(policy: Policy, path: str | os.PathLike, meta: dict[str, Any] | None = None) -> None:
+    """Write a policy's dict as JSON, atomically (a crash leaves the old file or the new one).
+
+    ``meta`` (how the policy was made: command, seed, code version) is stored under ``"meta"``.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
     try:
         with os.fdopen(fd, "w") as f:
-            json.dump(policy.to_dict(), f)
+            json.dump({**policy.to_dict(), **({"meta": meta} if meta else {})}, f)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
