@@ -1,0 +1,86 @@
+"""Simulated dialogues per second: KTD-Q training and greedy simulation at 15% semantic error, 3-best.
+
+For TownInfo and CamRestaurants, trains a fresh baseline KTD-Q policy (bonus-greedy) on ``--dialogues``
+simulated dialogues through ``dm_core.experiments.runner.train``, then runs ``--dialogues`` greedy test
+dialogues with the trained policy (``runner.evaluate``), and prints the median rate over ``--repeats`` runs,
+the machine, and a fingerprint of what was computed (the results and the learner's bytes), so a speed-up
+can be checked to leave the results unchanged. Target (issue 3): ≥ 50 training dialogues/s on one core.
+
+    OMP_NUM_THREADS=1 .venv/bin/python bench/train_speed.py [--dialogues 150] [--repeats 3] [--seed 0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from dm_core.domain import load_domain  # noqa: E402
+from dm_core.experiments.conditions import get_condition  # noqa: E402
+from dm_core.experiments.runner import evaluate, make_policy, train  # noqa: E402
+
+USER = {"error_rate": 0.15, "nbest": 3}
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return (f"{cpu}; {os.cpu_count()} cpus; Python {platform.python_version()}; numpy {np.__version__}; "
+            f"{platform.system()} {platform.release()}; OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}")
+
+
+def run_once(domain_name: str, dialogues: int, seed: int) -> tuple[float, float, int, str]:
+    """(training dialogues/s, greedy dialogues/s, training turns, fingerprint) of one run."""
+    domain = load_domain(domain_name)
+    cond = get_condition("baseline")
+    policy = make_policy(cond, domain)
+    t0 = time.perf_counter()
+    learned = train(policy, domain, cond, USER, dialogues, [seed])
+    t_train = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    tested = evaluate(policy, domain, USER, dialogues, [seed, 99])
+    t_test = time.perf_counter() - t0
+    h = hashlib.sha256()
+    for r in learned + tested:
+        h.update(repr((r.row(), r.actions)).encode())
+    h.update(policy.learner.to_bytes())
+    return dialogues / t_train, dialogues / t_test, sum(r.turns for r in learned), h.hexdigest()[:16]
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dialogues", type=int, default=150)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--domains", nargs="+", default=["towninfo", "camrestaurants"])
+    args = ap.parse_args()
+    print(f"machine: {machine()}")
+    print(f"KTD-Q baseline, error 15%, 3-best, {args.dialogues} dialogues, median of {args.repeats}")
+    print(f"{'domain':15} {'train dlg/s':>11} {'ms/turn':>8} {'greedy dlg/s':>12}  fingerprint")
+    for name in args.domains:
+        runs = [run_once(name, args.dialogues, args.seed) for _ in range(args.repeats)]
+        train_rate = float(np.median([r[0] for r in runs]))
+        test_rate = float(np.median([r[1] for r in runs]))
+        turns = runs[0][2]
+        prints = sorted({r[3] for r in runs})
+        ms_turn = 1e3 * args.dialogues / train_rate / turns
+        print(f"{name:15} {train_rate:11.1f} {ms_turn:8.2f} {test_rate:12.1f}  {','.join(prints)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
