@@ -80,6 +80,8 @@ def _plot(study: Study, setting: Setting, runs: dict[tuple[str, str], Runs], pat
     import matplotlib.pyplot as plt
 
     panels = [("learning context: success", "success", True), ("learning context: task return", "task_return", False)]
+    if study.switch:
+        panels[1] = ("learning context: task return + appraisals", "objective", False)
     has_test = any(r.test_at.size for (k, _), r in runs.items() if k == setting.key)
     fig, axes = plt.subplots(1, 3 if has_test else 2, figsize=(15 if has_test else 10, 4.2))
     for label in study.labels:
@@ -87,7 +89,7 @@ def _plot(study: Study, setting: Setting, runs: dict[tuple[str, str], Runs], pat
         if r is None:
             continue
         for ax, (title, field, pct) in zip(axes, panels):
-            blocks = block_means(r.learn[field], study.block)
+            blocks = block_means(objective(r) if field == "objective" else r.learn[field], study.block)
             x = (np.arange(blocks.shape[1]) + 1) * study.block
             stats = np.array([mean_ci(blocks[:, j]) for j in range(blocks.shape[1])])
             scale = 100 if pct else 1
@@ -112,17 +114,24 @@ def _plot(study: Study, setting: Setting, runs: dict[tuple[str, str], Runs], pat
     plt.close(fig)
 
 
-def _recovery(study: Study, r: Runs) -> tuple[float, float] | None:
-    """Dialogues after the profile switch until block success regains 90% of its pre-switch level."""
+def objective(r: Runs) -> np.ndarray:
+    """Per-dialogue task return plus the user's appraisal score (λ = 1): what a learner that keeps the social
+    score in its objective (the adaptation setting) maximises."""
+    return r.learn["task_return"] + r.learn["appraisals_pos"] - r.learn["appraisals_neg"]
+
+
+def _recovery(study: Study, values: np.ndarray) -> tuple[float, float] | None:
+    """Dialogues after the profile switch until the block mean is back within 10% of the pre-switch level
+    (the mean over the 100 dialogues before the switch)."""
     if not study.switch:
         return None
     after = int(study.switch["after"])
-    pre = _window(r.learn["success"], after, 100)
-    post = r.learn["success"][:, after:]
+    pre = _window(values, after, 100)
+    post = values[:, after:]
     times = []
     for s in range(post.shape[0]):
         blocks = block_means(post[s:s + 1], study.block)[0]
-        hit = np.flatnonzero(blocks >= 0.9 * pre[s])
+        hit = np.flatnonzero(blocks >= pre[s] - 0.1 * abs(pre[s]))
         times.append((hit[0] + 1) * study.block if hit.size else post.shape[1])
     return mean_ci(times)
 
@@ -205,11 +214,19 @@ def write_report(study: Study, out_dir: Path) -> Path:
                     lines.append(f"- {lab}: {hit[0] if hit else 'not reached'}")
                 lines.append("")
         if study.switch:
-            lines += [f"Recovery after the switch to profile `{study.switch['profile']}` at dialogue "
-                      f"{study.switch['after']} (dialogues until block success ≥ 90% of the pre-switch level):", ""]
+            after = int(study.switch["after"])
+            lines += [f"After the switch to profile `{study.switch['profile']}` at dialogue {after}: dialogues until "
+                      f"the {study.block}-dialogue block mean is back within 10% of its level over the 100 dialogues "
+                      "before the switch, and the mean over the last 200 dialogues (objective = task return + "
+                      "appraisal score):", "",
+                      "| condition | recovery (objective) | recovery (success) | objective, last 200 | success, last 200 |",
+                      "|---|---|---|---|---|"]
             for lab in present:
-                rec = _recovery(study, runs[(setting.key, lab)])
-                lines.append(f"- {lab}: {rec[0]:.0f} ± {rec[1]:.0f}")
+                r = runs[(setting.key, lab)]
+                ro, rs = _recovery(study, objective(r)), _recovery(study, r.learn["success"])
+                lines.append(f"| {lab} | {ro[0]:.0f} ± {ro[1]:.0f} | {rs[0]:.0f} ± {rs[1]:.0f} | "
+                             f"{_fmt(*mean_ci(_window(objective(r), study.dialogues, 200)))} | "
+                             f"{_fmt(*mean_ci(_window(r.learn['success'], study.dialogues, 200)), pct=True)} |")
             lines.append("")
     summary = out_dir / "summary.md"
     summary.write_text("\n".join(lines) + "\n")
