@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/socialdm serve
+	SOCIALDM_DEV=1 $(BIN)/socialdm serve
 
 chat: $(STAMP)
 	$(BIN)/socialdm chat
