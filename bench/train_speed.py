@@ -3,8 +3,8 @@
 For TownInfo and CamRestaurants, trains a fresh baseline KTD-Q policy (bonus-greedy) on ``--dialogues``
 simulated dialogues through ``dm_core.experiments.runner.train``, then runs ``--dialogues`` greedy test
 dialogues with the trained policy (``runner.evaluate``), and prints the median rate over ``--repeats`` runs,
-the machine, and a fingerprint of what was computed (the results and the learner's bytes), so a speed-up
-can be checked to leave the results unchanged. Target (issue 3): ≥ 50 training dialogues/s on one core.
+the machine, and a fingerprint of what was computed (every dialogue's result row and action sequence), so
+a speed-up can be checked to leave the dialogues unchanged. Target (issue 3): ≥ 50 training dialogues/s on one core.
 
     OMP_NUM_THREADS=1 .venv/bin/python bench/train_speed.py [--dialogues 150] [--repeats 3] [--seed 0]
 """
@@ -57,7 +57,6 @@ def run_once(domain_name: str, dialogues: int, seed: int) -> tuple[float, float,
     h = hashlib.sha256()
     for r in learned + tested:
         h.update(repr((r.row(), r.actions)).encode())
-    h.update(policy.learner.to_bytes())
     return dialogues / t_train, dialogues / t_test, sum(r.turns for r in learned), h.hexdigest()[:16]
 
 

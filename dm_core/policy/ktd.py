@@ -14,7 +14,8 @@ The covariance is kept as its lower Cholesky factor L (P = L Lᵀ) and never ref
   Lᵀφ(s',b), and φ is block-sparse: each is ψᵀL[block], O(k·p);
 - the gain is K = L b / P_r for a vector b built from the images, and the correction P − P_r K Kᵀ =
   L (I − w wᵀ) Lᵀ with w = b/√P_r is a rank-one downdate computed as L·M, M the closed-form Cholesky
-  factor of I − w wᵀ (Gill, Golub, Murray & Saunders 1974), O(p²) with cumulative sums.
+  factor of I − w wᵀ (Gill, Golub, Murray & Saunders 1974), O(p²), applied by column blocks as small
+  matrix products (M is semiseparable).
 For KTD-SARSA (and for a terminal or one-action KTD-Q step) g is linear and the unscented transform is
 exact, so the step is the Kalman filter itself: b = Lᵀh, P_r = |b|² + P_n.
 
@@ -85,13 +86,14 @@ class KTDConfig:
         return cls(**d)
 
 
-def chol_downdate(chol: np.ndarray, w: np.ndarray, rest: float, row_block: int | None = None) -> np.ndarray:
+def chol_downdate(chol: np.ndarray, w: np.ndarray, rest: float, col_block: int = 32) -> np.ndarray:
     """Cholesky factor of L(I − w wᵀ)Lᵀ, given ``rest`` = 1 − |w|² (> 0), as L·M in O(p²).
 
-    M is lower-triangular with M_jj = √(t_j/t_{j−1}) and M_ij = −w_i w_j / √(t_{j−1} t_j) (i > j), where
-    t_j = 1 − Σ_{i≤j} w_i², computed from the end as ``rest`` + Σ_{i>j} w_i² to keep small t accurate.
-    Column j of L·M is d_j L_j − e_j Σ_{i>j} w_i L_i: a reverse cumulative sum over columns, done on row
-    blocks restricted to their nonzero (lower-triangular) columns.
+    M is lower-triangular with M_jj = d_j = √(t_j/t_{j−1}) and M_ij = −w_i e_j (i > j), e_j = w_j/√(t_{j−1} t_j),
+    where t_j = 1 − Σ_{i≤j} w_i², computed from the end as ``rest`` + Σ_{i>j} w_i² to keep small t accurate.
+    M is semiseparable, so on a block J of columns (L·M)[:, J] = L[:, J] M[J, J] − (Σ_{K>J} L[:, K] w_K) e_Jᵀ:
+    one small matrix product per block, over the rows where L[:, J] is nonzero, with the rank-one term
+    folded in as an extra column; the running sum over later blocks is a matrix-vector product per block.
     """
     p = len(w)
     w2 = w * w
@@ -100,16 +102,34 @@ def chol_downdate(chol: np.ndarray, w: np.ndarray, rest: float, row_block: int |
     d = np.sqrt(t / t_prev)
     e = w / np.sqrt(t * t_prev)
     out = np.empty_like(chol)
-    row_block = row_block or max(64, p // 8)
-    for r0 in range(0, p, row_block):
-        r1 = min(p, r0 + row_block)
-        blk = chol[r0:r1, :r1]
-        tail = np.cumsum((blk * w[:r1])[:, ::-1], axis=1)[:, ::-1]
-        o = out[r0:r1, :r1]
-        np.multiply(blk, d[:r1], out=o)
-        o[:, :-1] -= tail[:, 1:] * e[:r1 - 1]
-        out[r0:r1, r1:] = 0.0
+    first = p - (p - 1) // col_block * col_block
+    bounds = [0, *range(first, p + 1, col_block)]
+    acc = np.zeros(p)
+    for j0, j1 in zip(bounds[-2::-1], bounds[:0:-1]):
+        n = j1 - j0
+        m = np.empty((n + 1, n))
+        np.multiply.outer(w[j0:j1], -e[j0:j1], out=m[:n])
+        m[:n] *= _strict_lower(n)
+        m.flat[:n * (n + 1):n + 1] = d[j0:j1]
+        m[n] = -e[j0:j1]
+        a = np.empty((p - j0, n + 1))
+        a[:, :n] = chol[j0:, j0:j1]
+        a[:, n] = acc[j0:]
+        out[j0:, j0:j1] = a @ m
+        out[:j0, j0:j1] = 0.0
+        acc[j0:] += a[:, :n] @ w[j0:j1]
     return out
+
+
+_STRICT_LOWER: dict[int, np.ndarray] = {}
+
+
+def _strict_lower(n: int) -> np.ndarray:
+    """The n×n strictly lower-triangular matrix of ones (cached per size)."""
+    m = _STRICT_LOWER.get(n)
+    if m is None:
+        m = _STRICT_LOWER[n] = np.tril(np.ones((n, n)), -1)
+    return m
 
 
 class KalmanTD:

@@ -138,6 +138,18 @@ def test_cholesky_downdate_is_the_factor_of_the_downdated_matrix(rng):
     np.testing.assert_allclose(got, np.linalg.cholesky(chol @ chol.T - np.outer(v, v)), atol=1e-12)
 
 
+
+@pytest.mark.parametrize("p, col_block", [(75, 32), (64, 32), (40, 7), (5, 32)])
+def test_blocked_cholesky_downdate_agrees_with_a_fresh_factorisation(rng, p, col_block):
+    m = rng.normal(size=(p, p))
+    chol = np.linalg.cholesky(m @ m.T / p + np.eye(p))
+    w = rng.normal(size=p)
+    w *= 0.95 / np.linalg.norm(w)
+    v = chol @ w
+    got = chol_downdate(chol, w, 1.0 - w @ w, col_block=col_block)
+    np.testing.assert_array_equal(np.triu(got, 1), 0.0)
+    np.testing.assert_allclose(got, np.linalg.cholesky(chol @ chol.T - np.outer(v, v)), atol=1e-10)
+
 # ---- known answers ---------------------------------------------------------------------------------------
 
 def test_ktdsarsa_is_exact_bayesian_least_squares(rng):
