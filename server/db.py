@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import threading
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
+from typing import Iterator
 
 from sqlalchemy import Engine, create_engine, event
 from sqlalchemy.engine import make_url
@@ -51,13 +54,24 @@ def make_engine(url: str, busy_timeout_ms: int = 30000) -> Engine:
 
 
 class Database:
-    """One engine with a writing session factory (serialised on SQLite) and a reading one."""
+    """One engine with a writing session factory (serialised on SQLite) and a reading one.
+
+    On SQLite the writers of one process queue on a lock before ``BEGIN IMMEDIATE``: SQLite's own busy
+    handler polls with growing sleeps, which turns contention into long tail latencies.
+    """
 
     def __init__(self, url: str, busy_timeout_ms: int = 30000) -> None:
         self.engine = make_engine(url, busy_timeout_ms)
         self.write: sessionmaker[Session] = sessionmaker(self.engine, expire_on_commit=False)
         self.read: sessionmaker[Session] = sessionmaker(
             self.engine.execution_options(**{READONLY: True}), expire_on_commit=False)
+        self._writer = threading.Lock() if self.sqlite else nullcontext()
+
+    @contextmanager
+    def writing(self) -> Iterator[Session]:
+        """One write transaction, committed on leaving the block (rolled back on an exception)."""
+        with self._writer, self.write.begin() as s:
+            yield s
 
     @property
     def sqlite(self) -> bool:

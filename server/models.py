@@ -104,7 +104,7 @@ class DialogueSession(Base):
     scenario_id: Mapped[str | None] = mapped_column(String(64), nullable=True)
     scenario: Mapped[dict | None] = mapped_column(Json, nullable=True)
     seed: Mapped[int] = mapped_column(Integer)
-    dialogue_state: Mapped[dict] = mapped_column(Json)
+    dialogue_state: Mapped[dict] = mapped_column(Json, deferred=True)  # read only when no live copy is cached
     turns: Mapped[int] = mapped_column(Integer, default=1)
     ended: Mapped[bool] = mapped_column(Boolean, default=False)
     ended_by: Mapped[str | None] = mapped_column(String(16), nullable=True)

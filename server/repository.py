@@ -98,6 +98,18 @@ def turns_of(s: Session, session_id: str) -> Sequence[Turn]:
     return s.scalars(select(Turn).where(Turn.session_id == session_id).order_by(Turn.index)).all()
 
 
+def turn_history(s: Session, session_id: str, upto: int) -> Sequence[Any]:
+    """Turns 0..upto of a session with only what a transition and the shaper need (no belief, no candidates)."""
+    q = (select(Turn.index, Turn.features, Turn.action_index, Turn.reward, Turn.appraisal)
+         .where(Turn.session_id == session_id, Turn.index <= upto).order_by(Turn.index))
+    return s.execute(q).all()
+
+
+def set_turn_outcome(s: Session, session_id: str, index: int, values: dict[str, Any]) -> None:
+    """Store a completed transition's rewards, appraisal and log entry on its turn row."""
+    s.execute(update(Turn).where(Turn.session_id == session_id, Turn.index == index).values(**values))
+
+
 def expired_session_ids(s: Session, before: datetime, limit: int = 100) -> list[str]:
     q = (select(DialogueSession.id).where(DialogueSession.finalized.is_(False), DialogueSession.last_activity_at < before)
          .order_by(DialogueSession.last_activity_at).limit(limit))

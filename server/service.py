@@ -14,6 +14,7 @@ import secrets
 import threading
 import time
 import weakref
+from collections import OrderedDict
 from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime, timedelta
@@ -38,6 +39,8 @@ from server.trial import ConditionConfig, TrialConfig, check_scenarios
 
 log = logging.getLogger("socialdm.server")
 CODE_ALPHABET = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789"
+DIALOGUE_CACHE = 2048
+SESSION_INDEX_LIMIT = 200_000
 
 
 class _Lock:
@@ -78,6 +81,8 @@ class TrialService:
         self._guard = threading.Lock()
         self._random = random.SystemRandom()
         self._parser: Any = None
+        self._session_conditions: dict[str, int] = {}
+        self._dialogues: "OrderedDict[str, tuple[int, Any]]" = OrderedDict()
 
     @property
     def parser(self) -> Any:
@@ -108,7 +113,7 @@ class TrialService:
 
     def register(self) -> None:
         """Create the trial's rows (trial, conditions, each condition's version-0 policy) if missing."""
-        with self.db.write.begin() as s:
+        with self.db.writing() as s:
             trial = repo.get_trial(s, self.trial_id)
             if trial is None:
                 trial = repo.add(s, Trial(id=self.trial_id, name=self.config.name, domain=self.config.domain,
@@ -199,7 +204,7 @@ class TrialService:
         raw_pid = body.participant_id or ("anon-" + secrets.token_hex(16))
         with rt.lock:
             try:
-                with self.db.write.begin() as s:
+                with self.db.writing() as s:
                     trial = repo.get_trial(s, self.trial_id)
                     participant = repo.get_or_add_participant(s, self.trial_id, self.pseudonym(trial.secret, raw_pid))
                     if body.consent_version is not None:
@@ -222,6 +227,8 @@ class TrialService:
             except BaseException:
                 rt.invalidate()
                 raise
+        self._remember_condition(session_id, info.id)
+        self._keep_dialogue(session_id, 1, dialogue)
         self.metrics.sessions.labels(name).inc()
         return {"session_id": sess.id, "condition": name, "participant_id": pseudonym,
                 "scenario": sess.scenario, "turn": {"index": 0, "text": first.text, "act": first.act},
@@ -255,11 +262,42 @@ class TrialService:
         return sess
 
     def _condition_of(self, session_id: str) -> int:
+        """The session's condition (it never changes, so it is remembered after the first look-up)."""
+        cid = self._session_conditions.get(session_id)
+        if cid is not None:
+            return cid
         with self.db.read.begin() as s:
             cid = repo.session_condition_id(s, session_id)
         if cid is None or cid not in self._by_id:
             raise NotFound(f"no session {session_id}", code="unknown_session")
+        self._remember_condition(session_id, cid)
         return cid
+
+    def _remember_condition(self, session_id: str, cid: int) -> None:
+        with self._guard:
+            if len(self._session_conditions) >= SESSION_INDEX_LIMIT:
+                self._session_conditions.clear()
+            self._session_conditions[session_id] = cid
+
+    def _take_dialogue(self, sess: DialogueSession, rt: Runtime) -> Any:
+        """The session's dialogue: this process's live copy if it is at the stored turn, else restored from SQL.
+
+        The copy is taken out of the cache while a turn uses it and put back only after the commit.
+        """
+        with self._guard:
+            hit = self._dialogues.pop(sess.id, None)
+        if hit is not None and hit[0] == sess.turns and hit[1].policy is rt.policy:
+            return hit[1]
+        return engine.restore_dialogue(sess.dialogue_state, self.domain, rt.policy, self.parser)
+
+    def _keep_dialogue(self, session_id: str, turns: int, dialogue: Any) -> None:
+        if dialogue is None or dialogue.ended:
+            return
+        with self._guard:
+            self._dialogues[session_id] = (turns, dialogue)
+            self._dialogues.move_to_end(session_id)
+            while len(self._dialogues) > DIALOGUE_CACHE:
+                self._dialogues.popitem(last=False)
 
     def _idle(self, sess: DialogueSession, now: datetime) -> bool:
         return not sess.finalized and now - sess.last_activity_at > timedelta(seconds=self.idle_timeout_s)
@@ -292,9 +330,10 @@ class TrialService:
         info = self.condition_info(cid)
         rt = self.runtime(cid)
         expired = False
+        dialogue = None
         with self.session_lock(session_id), rt.lock:
             try:
-                with self.db.write.begin() as s:
+                with self.db.writing() as s:
                     sess = self._load(s, session_id)
                     done = repo.turn_by_client_id(s, session_id, body.turn_id)
                     if done is not None:
@@ -307,12 +346,14 @@ class TrialService:
                         self._finalize(s, sess, info, rt, None, "timeout")
                         expired = True
                     else:
-                        reply = self._step(s, sess, info, rt, body, t0, received)
+                        reply, dialogue = self._step(s, sess, info, rt, body, t0, received)
+                        turns = sess.turns
             except AppError:
                 raise
             except BaseException:
                 rt.invalidate()
                 raise
+            self._keep_dialogue(session_id, turns if dialogue is not None else 0, dialogue)
         if expired:
             raise Gone("the session expired after being idle", {"idle_timeout_s": self.idle_timeout_s})
         self.metrics.turns.labels(info.config.name).inc()
@@ -320,11 +361,15 @@ class TrialService:
         return reply
 
     def _step(self, s: Session, sess: DialogueSession, info: ConditionInfo, rt: Runtime, body: TurnCreate, t0: float,
-              received: datetime) -> dict:
+              received: datetime) -> tuple[dict, Any]:
+        """One turn inside the caller's transaction: the closed appraisal window, observe, choose, respond, learn."""
         index = sess.turns
         cfg = info.config
         self.learning.sync(s, rt)
-        dialogue = engine.restore_dialogue(sess.dialogue_state, self.domain, rt.policy, self.parser)
+        dialogue = self._take_dialogue(sess, rt)
+        appraisal = repo.counted_appraisal(s, sess.id, index - 1)
+        if appraisal:
+            dialogue.appraise(appraisal)
         try:
             if body.text is not None:
                 state, mask = dialogue.observe(text=body.text)
@@ -337,10 +382,9 @@ class TrialService:
         decision = rt.policy.choose(state, mask, engine.turn_rng(sess.seed, index, 1), explore=cfg.explore)
         version = rt.seq
         st = dialogue.respond(decision)
-        turns = list(repo.turns_of(s, sess.id))
         row = self._turn_row(sess.id, index, body, decision, st, version, t0, received)
         if not (st.ended and st.ended_by in ("user", "limit")):
-            self._learn(s, sess, info, rt, turns, len(turns) - 1, terminal=False, success=False, nxt=row)
+            self._learn(s, sess, info, rt, index - 1, terminal=False, success=False, nxt=row, appraisal=appraisal)
         repo.add(s, row)
         now = utcnow()
         sess.dialogue_state = clean(dialogue.to_dict())
@@ -350,36 +394,48 @@ class TrialService:
             sess.ended = True
             sess.ended_by = st.ended_by or "system"
             sess.ended_at = now
-        return _reply(row)
+        return _reply(row), dialogue
 
-    def _learn(self, s: Session, sess: DialogueSession, info: ConditionInfo, rt: Runtime, turns: list[Turn], k: int,
-               *, terminal: bool, success: bool, nxt: Turn | None) -> None:
-        """Complete transition k (system turn k's state and action) and give it to the condition's learner."""
-        if k < 0 or k >= len(turns):
-            return
-        start = turns[k]
+    def _learn(self, s: Session, sess: DialogueSession, info: ConditionInfo, rt: Runtime, k: int, *, terminal: bool,
+               success: bool, nxt: Turn | None, appraisal: int | None | object = ...) -> float | None:
+        """Complete transition k (system turn k's state and action) and give it to the condition's learner.
+
+        Reads only the few columns of the session's earlier turns that the shaper replays; returns the task
+        reward given to turn k (None if it has no transition).
+        """
+        if k < 0:
+            return None
+        rows = repo.turn_history(s, sess.id, k)
+        if len(rows) <= k:
+            return None
+        start = rows[k]
         if start.features is None or start.action_index is None:
-            return
-        appraisal = repo.counted_appraisal(s, sess.id, start.index)
+            return None
+        if appraisal is ...:
+            appraisal = repo.counted_appraisal(s, sess.id, k)
         reward = engine.TURN_REWARD + (engine.SUCCESS_REWARD if terminal and success else 0.0)
-        history = [_history(turns[j], turns[j + 1]) for j in range(k) if turns[j].features is not None
-                   and turns[j].action_index is not None and turns[j].reward is not None]
         next_features = None if terminal or nxt is None else nxt.features
         next_action = None if terminal or nxt is None else nxt.action_index
         shaper = engine.make_shaper(info.config, rt.policy)
-        shaped = engine.shaped_reward(shaper, history, reward, appraisal, start.features, next_features, terminal,
-                                      start.action_index, next_action)
-        start.reward = reward
-        start.shaped_reward = shaped if _finite(shaped) else None
-        start.appraisal = appraisal
-        cond = repo.get_condition(s, info.id)
-        if info.config.learner == "expert" or not info.config.learning or cond.frozen:
-            return
-        payload = clean(engine.transition_payload(start.features, start.action_index, shaped, next_features,
-                                                  None if terminal or nxt is None else nxt.mask, terminal, next_action))
-        seq, accepted = self.learning.append_update(s, rt, payload, sess.id, start.index)
-        start.update_seq = seq
-        self.metrics.updates.labels(info.config.name, str(accepted).lower()).inc()
+        shaped = reward
+        if shaper is not None:
+            history = [_history(rows[j], rows[j + 1]) for j in range(k) if rows[j].features is not None
+                       and rows[j].action_index is not None and rows[j].reward is not None]
+            shaped = engine.shaped_reward(shaper, history, reward, appraisal, start.features, next_features, terminal,
+                                          start.action_index, next_action)
+        values: dict[str, Any] = {"reward": reward, "shaped_reward": shaped if _finite(shaped) else None,
+                                  "appraisal": appraisal}
+        learns = info.config.learner != "expert" and info.config.learning
+        cond = repo.get_condition(s, info.id, lock=True) if learns else None
+        if cond is not None and not cond.frozen:
+            payload = clean(engine.transition_payload(start.features, start.action_index, shaped, next_features,
+                                                      None if terminal or nxt is None else nxt.mask, terminal,
+                                                      next_action))
+            seq, accepted = self.learning.append_update(s, rt, payload, sess.id, k, cond=cond)
+            values["update_seq"] = seq
+            self.metrics.updates.labels(info.config.name, str(accepted).lower()).inc()
+        repo.set_turn_outcome(s, sess.id, k, values)
+        return reward
 
     def _finalize(self, s: Session, sess: DialogueSession, info: ConditionInfo, rt: Runtime, answer: bool | None,
                   reason: str) -> None:
@@ -396,7 +452,7 @@ class TrialService:
             success = bool(answer)
         k = len(turns) - 2 if sess.ended_by in ("user", "limit") else len(turns) - 1
         self.learning.sync(s, rt)
-        self._learn(s, sess, info, rt, turns, k, terminal=True, success=success, nxt=None)
+        last = self._learn(s, sess, info, rt, k, terminal=True, success=success, nxt=None)
         now = utcnow()
         sess.finalized = True
         sess.success = success
@@ -405,7 +461,7 @@ class TrialService:
             sess.ended_by = "timeout" if reason == "timeout" else "participant"
             sess.ended_at = now
         sess.expired = abandoned
-        sess.task_return = float(sum(t.reward for t in turns if t.reward is not None))
+        sess.task_return = float(sum(t.reward for t in turns[:max(k, 0)] if t.reward is not None) + (last or 0.0))
         self.metrics.ended.labels(info.config.name, "success" if success else "failure").inc()
 
     def appraise(self, session_id: str, index: int, body: AppraisalCreate) -> dict:
@@ -415,7 +471,7 @@ class TrialService:
         rt = self.runtime(cid)
         with self.session_lock(session_id), rt.lock:
             try:
-                with self.db.write.begin() as s:
+                with self.db.writing() as s:
                     sess = self._load(s, session_id)
                     done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
                     if done is not None:
@@ -450,7 +506,7 @@ class TrialService:
         rt = self.runtime(cid)
         with self.session_lock(session_id), rt.lock:
             try:
-                with self.db.write.begin() as s:
+                with self.db.writing() as s:
                     sess = self._load(s, session_id)
                     if sess.answered or repo.end_answer_of(s, session_id) is not None:
                         raise Conflict("the session's end questions were already answered", code="already_answered")
@@ -499,7 +555,7 @@ class TrialService:
         rt = self.runtime(cid)
         with self.session_lock(session_id), rt.lock:
             try:
-                with self.db.write.begin() as s:
+                with self.db.writing() as s:
                     sess = self._load(s, session_id)
                     if not self._idle(sess, utcnow()):
                         return False
@@ -534,6 +590,6 @@ def _reply(t: Turn) -> dict:
     return {"index": t.index, "text": t.system_text, "act": t.system_act, "ended": bool(t.ended)}
 
 
-def _history(t: Turn, nxt: Turn) -> dict:
+def _history(t: Any, nxt: Any) -> dict:
     return {"reward": t.reward, "appraisal": t.appraisal, "features": t.features, "next_features": nxt.features,
             "terminal": False, "action": t.action_index, "next_action": nxt.action_index}
