@@ -167,7 +167,7 @@ def run_study(study: Study, out_dir: Path, workers: int | None = None, progress:
 
     out_dir.mkdir(parents=True, exist_ok=True)
     manifest = out_dir / "study.json"
-    record = {"study": study.to_dict(), "code_version": code_version()}
+    record = {"study": json.loads(json.dumps(study.to_dict())), "code_version": code_version()}
     if manifest.exists():
         previous = json.loads(manifest.read_text())
         if previous["study"] != record["study"]:

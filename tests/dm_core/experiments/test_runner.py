@@ -1,0 +1,67 @@
+import csv
+import json
+
+import pytest
+
+from dm_core.experiments.config import load_study
+from dm_core.experiments.runner import run_study
+
+CONFIG = """
+name = "tiny"
+dialogues = 8
+seeds = 2
+block = 4
+checkpoints = [4, 8]
+compare_to = "baseline"
+[user]
+error_rate = 0.15
+nbest = 3
+[test]
+every = 4
+dialogues = 3
+[[conditions]]
+name = "baseline"
+[[conditions]]
+name = "social"
+"""
+
+
+@pytest.fixture
+def study(tmp_path):
+    cfg = tmp_path / "tiny.toml"
+    cfg.write_text(CONFIG)
+    return load_study(str(cfg))
+
+
+def _rows(path):
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
+def test_a_study_writes_its_outputs_and_resumes(study, tmp_path):
+    out = tmp_path / "out"
+    summary = run_study(study, out, workers=1, progress=False)
+    text = summary.read_text()
+    assert "| baseline | 2 |" in text and "| social | 2 |" in text and "Welch" in text
+    assert (out / "curves_default.png").stat().st_size > 1000
+    rows = _rows(out / "dialogues.csv")
+    assert len(rows) == 2 * 2 * 8
+    record = json.loads((out / "study.json").read_text())
+    assert record["study"]["seeds"] == 2 and record["code_version"]
+    unit = out / "units" / "social__default__s1.csv"
+    before = unit.read_text()
+    stamp = (out / "units" / "baseline__default__s0.json").stat().st_mtime_ns
+    (out / "units" / "social__default__s1.json").unlink()  # as if interrupted before this run finished
+    run_study(study, out, workers=1, progress=False)
+    assert (out / "units" / "baseline__default__s0.json").stat().st_mtime_ns == stamp  # finished runs are kept
+    assert unit.read_text() == before  # the rerun is identical: every stream is seeded
+    test_rows = _rows(out / "units" / "social__default__s1.test.csv")
+    assert [int(r["dialogue"]) for r in test_rows] == [0, 4, 8]
+
+
+def test_a_different_config_is_not_mixed_into_old_results(study, tmp_path):
+    out = tmp_path / "out"
+    run_study(study, out, workers=1, progress=False)
+    study.dialogues = 6
+    with pytest.raises(SystemExit, match="different config"):
+        run_study(study, out, workers=1, progress=False)
