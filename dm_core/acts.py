@@ -7,6 +7,7 @@ then ``name``, then slot names alphabetically) so that equal acts are equal stri
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 from typing import Iterable
@@ -134,9 +135,17 @@ def _parse_act(text: str, start: int, end: int) -> Act:
 
 
 def parse(text: str) -> tuple[Act, ...]:
-    """Parse a canonical act string (``a(...)|b(...)``) into acts; raises ActParseError if malformed."""
+    """Parse a canonical act string (``a(...)|b(...)``) into acts; raises ActParseError if malformed.
+
+    Acts are immutable, so the parse of a string is cached (the same few strings are read many times a turn).
+    """
     if not isinstance(text, str):
         raise TypeError("act string must be a str")
+    return _parse(text)
+
+
+@functools.lru_cache(maxsize=8192)
+def _parse(text: str) -> tuple[Act, ...]:
     if not text.strip():
         raise ActParseError(text, 0, "empty act string")
     acts = []
@@ -169,7 +178,14 @@ def format(acts: Iterable[Act] | Act) -> str:  # noqa: A001 - the design names i
 
 def canonical(text: str) -> str:
     """Re-format an act string into its canonical form (item order, spacing)."""
-    return format(parse(text))
+    if not isinstance(text, str):
+        raise TypeError("act string must be a str")
+    return _canonical(text)
+
+
+@functools.lru_cache(maxsize=8192)
+def _canonical(text: str) -> str:
+    return format(_parse(text))
 
 
 def make_value_safe(value: str) -> str:

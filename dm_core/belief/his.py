@@ -72,6 +72,7 @@ class HISBelief:
         self.user_act_types: dict[str, float] = {}
         self._sys: SystemActInfo = read_system_act("")
         self._fresh = False
+        self._described: list[tuple[float, dict, dict, str, dict]] = []
         n_states = len(grounding.STATES)
         if n_states ** n_slots > 2 ** 40:
             raise ValueError("too many slots for the grounding-history key")
@@ -177,6 +178,7 @@ class HISBelief:
     # --- partitions and hypotheses ------------------------------------------------------------------
 
     def _split(self, slot: str, value: str) -> None:
+        self._described = []
         for parents, children, frac in self.parts.split(slot, value):
             child_of = np.full(len(self.parts), -1, dtype=np.int64)
             child_of[parents] = children
@@ -202,6 +204,7 @@ class HISBelief:
 
     def _finish(self, part: np.ndarray, hist: np.ndarray, mass: np.ndarray, uact: np.ndarray) -> None:
         """Merge, cap and recombine the hypotheses (part, hist, mass, uact) and keep them, best first."""
+        self._described = []
         pmass = np.bincount(part, weights=mass, minlength=len(self.parts))
         if self.parts.maybe_empty:
             empty = self.parts.prior() <= 0.0
@@ -238,18 +241,15 @@ class HISBelief:
     def hypotheses(self, k: int | None = None) -> list[Hypothesis]:
         """The hypotheses, best first, with probabilities summing to 1 (the first k of them if k is given)."""
         n = len(self._mass) if k is None else min(k, len(self._mass))
-        described: dict[int, tuple[dict, dict]] = {}
-        out = []
-        slots = self.space.slots
-        for i in range(n):
-            p = int(self._part[i])
-            if p not in described:
-                described[p] = self.parts.describe(p)
-            goal, excluded = described[p]
-            out.append(Hypothesis(prob=float(self._mass[i]), goal=dict(goal), excluded=dict(excluded),
-                                  last_user_act=str(self._uact[i]),
-                                  grounding={s: grounding.STATES[int(x)] for s, x in zip(slots, self._hist[i])}))
-        return out
+        done = self._described
+        if len(done) < n:
+            slots, states = self.space.slots, grounding.STATES
+            for i in range(len(done), n):
+                goal, excluded = self.parts.describe(int(self._part[i]))
+                done.append((float(self._mass[i]), goal, excluded, str(self._uact[i]),
+                             {s: states[x] for s, x in zip(slots, self._hist[i].tolist())}))
+        return [Hypothesis(prob=p, goal=dict(g), excluded=dict(e), last_user_act=u, grounding=dict(h))
+                for p, g, e, u, h in done[:n]]
 
     def partition_masses(self) -> np.ndarray:
         """Belief of every partition, in partition order."""

@@ -46,6 +46,8 @@ class SlotSpace:
             lo = self.offsets[s]
             self.prior[lo:lo + len(vals)] = (1.0 - dontcare_prior) * w / w.sum()
             self.prior[lo + len(vals)] = dontcare_prior
+        self.column_slot = np.repeat(np.arange(len(self.slots)), sizes)
+        self.column_value = [v for vals in self.values for v in vals]
         self.entity = self.slot_index.get(domain.entity_slot) if domain.entity_slot else None
         self.applies: np.ndarray | None = None
         if self.entity is not None:
@@ -83,6 +85,7 @@ class PartitionSet:
         self.node = np.zeros(len(self.fixed), dtype=np.int64) if node is None else node
         self.parent = np.full(1, -1, dtype=np.int64) if parent is None else parent
         self.maybe_empty = False
+        self._described: dict[int, tuple[dict[str, str], dict[str, frozenset[str]]]] = {}
 
     def __len__(self) -> int:
         return self.fixed.shape[0]
@@ -131,6 +134,7 @@ class PartitionSet:
         rows = np.flatnonzero(rows)
         if rows.size == 0:
             return rows, rows, np.zeros(0)
+        self._described.clear()
         sp = self.space
         total = self._slot_mass(s, rows)
         frac = np.divide(sp.prior[sp.offsets[s] + v], total, out=np.zeros(rows.size), where=total > 0)
@@ -206,19 +210,23 @@ class PartitionSet:
         return ok
 
     def describe(self, i: int) -> tuple[dict[str, str], dict[str, frozenset[str]]]:
-        """Partition i as (goal: slot -> fixed value, excluded: slot -> values ruled out)."""
+        """Partition i as (goal: slot -> fixed value, excluded: slot -> values ruled out); cached until a change."""
+        i = int(i)
+        found = self._described.get(i)
+        if found is None:
+            found = self._described[i] = self._describe(i)
+        return dict(found[0]), dict(found[1])
+
+    def _describe(self, i: int) -> tuple[dict[str, str], dict[str, frozenset[str]]]:
         sp = self.space
-        goal: dict[str, str] = {}
-        excluded: dict[str, frozenset[str]] = {}
-        for s, slot in enumerate(sp.slots):
-            f = int(self.fixed[i, s])
-            if f >= 0:
-                goal[slot] = sp.values[s][f]
-            else:
-                ex = np.flatnonzero(self.excl[i, sp.columns(s)])
-                if ex.size:
-                    excluded[slot] = frozenset(sp.values[s][j] for j in ex)
-        return goal, excluded
+        fixed = self.fixed[i].tolist()
+        goal = {sp.slots[s]: sp.values[s][f] for s, f in enumerate(fixed) if f >= 0}
+        ruled_out: dict[int, list[str]] = {}
+        cols = np.flatnonzero(self.excl[i])
+        for s, c in zip(sp.column_slot[cols].tolist(), cols.tolist()):
+            if fixed[s] < 0:
+                ruled_out.setdefault(s, []).append(sp.column_value[c])
+        return goal, {sp.slots[s]: frozenset(v) for s, v in sorted(ruled_out.items())}
 
     def _compact_tree(self) -> tuple[np.ndarray, np.ndarray]:
         """The split tree renumbered to the nodes still on a path from a leaf to the root."""
@@ -272,6 +280,7 @@ class PartitionSet:
 
         The sibling of a dropped leaf takes its parent's place in the tree: their union is the sibling.
         """
+        self._described.clear()
         for i in np.flatnonzero(~keep).tolist():
             n = self.node[i]
             siblings = np.flatnonzero(self.parent == self.parent[n])
@@ -303,6 +312,8 @@ class PartitionSet:
         """
         owner = np.arange(len(self))
         mass = np.asarray(mass, dtype=float).copy()
+        if len(self) > limit:
+            self._described.clear()
         while len(self) > limit:
             child, rest = self.sibling_pairs()
             if child.size == 0:

@@ -59,3 +59,20 @@ def test_malformed_strings_say_where_and_why(bad, pos, words):
         parse(bad)
     assert e.value.position == pos
     assert words in str(e.value)
+
+
+def test_a_malformed_string_fails_every_time_it_is_parsed():
+    for _ in range(2):
+        with pytest.raises(ActParseError) as e:
+            parse("inform(food=")
+        assert e.value.position == 12
+    with pytest.raises(TypeError):
+        parse(None)
+
+
+def test_canonical_reorders_and_rejects_what_parse_rejects():
+    assert canonical("inform(area=north, food=thai,type=restaurant)") == "inform(type=restaurant,area=north,food=thai)"
+    with pytest.raises(ActParseError):
+        canonical("inform(food=)")
+    with pytest.raises(TypeError):
+        canonical(3)

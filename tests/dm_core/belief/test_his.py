@@ -298,3 +298,20 @@ def test_a_slot_with_every_value_mentioned_leaves_no_empty_partition(towninfo):
     c = HISBelief.from_dict(towninfo, json.loads(json.dumps(b.to_dict())))
     turn(c, "confirm(hasparking=yes)", [("affirm()", 0.9)])
     assert c.hypotheses(1)[0].goal["hasparking"] == "yes"
+
+
+def test_hypotheses_follow_every_change_and_callers_cannot_alter_them(towninfo, rng):
+    b = HISBelief(towninfo, BeliefConfig(max_partitions=8))
+    foods, areas = towninfo.values("food"), towninfo.values("area")
+    for _ in range(8):
+        f, a = str(rng.choice(foods)), str(rng.choice(areas))
+        b.observe_system_act(f"confreq(food={f},area)")
+        fresh = HISBelief.from_dict(towninfo, b.to_dict())
+        assert b.hypotheses() == fresh.hypotheses()
+        b.update(None, [(f"inform(area={a})", 0.6), (f"inform(food={f})", 0.2)])
+        top = b.hypotheses(2)
+        top[0].goal["area"] = "nowhere"
+        top[0].grounding.clear()
+        fresh = HISBelief.from_dict(towninfo, b.to_dict())
+        assert b.hypotheses() == fresh.hypotheses()
+        assert b.partitions() == fresh.partitions()
