@@ -18,7 +18,11 @@ SUCCESS_REWARD = 20.0
 
 
 def start_policy(cond: ConditionConfig, domain: Domain, base: Path) -> Any:
-    """The condition's policy at version 0: the expert, its starting file, or a fresh learner."""
+    """The condition's policy at version 0: the expert, its starting file, or a fresh learner.
+
+    A fresh learner of a cumulative-shaping condition carries the appraisal sum in its state (as in the
+    simulation), so that shaping A leaves the optimal policy unchanged.
+    """
     from dm_core.policy import load_policy
 
     if cond.learner == "expert":
@@ -31,7 +35,8 @@ def start_policy(cond: ConditionConfig, domain: Domain, base: Path) -> Any:
                     cond.name, path, cond.learner)
     from dm_core.policy.learned import make_learned_policy
 
-    return make_learned_policy(domain, learner=cond.learner, exploration=dict(cond.exploration))
+    return make_learned_policy(domain, learner=cond.learner, exploration=dict(cond.exploration),
+                               score_feature=cond.shaping == "cumulative")
 
 
 def restore_policy(state: dict, domain: Domain) -> Any:

@@ -1,0 +1,1 @@
+"""The admin dashboard (static files shipped as package data)."""

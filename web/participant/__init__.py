@@ -1,0 +1,1 @@
+"""The participant chat page (static files shipped as package data)."""
