@@ -61,7 +61,7 @@ class AdminService:
         return {"condition_id": condition_id, "points": points}
 
     def set_frozen(self, condition_id: int, frozen: bool) -> dict:
-        with self.db.write.begin() as s:
+        with self.db.writing() as s:
             c = self._condition(s, condition_id, lock=True)
             c.frozen = frozen
             return {"condition_id": c.id, "frozen": c.frozen, "policy_version": c.head_seq}
@@ -75,7 +75,7 @@ class AdminService:
         rt = self._runtime(condition_id)
         with rt.lock:
             try:
-                with self.db.write.begin() as s:
+                with self.db.writing() as s:
                     snap = self.t.learning.snapshot(s, rt, label)
                     return {"snapshot_id": snap.id, "label": snap.label, "policy_version": snap.seq}
             except BaseException:
@@ -92,7 +92,7 @@ class AdminService:
         rt = self._runtime(condition_id)
         with rt.lock:
             try:
-                with self.db.write.begin() as s:
+                with self.db.writing() as s:
                     snap = repo.get_snapshot(s, snapshot_id)
                     if snap is None or snap.condition_id != condition_id or snap.kind != "snapshot":
                         raise NotFound(f"condition {condition_id} has no snapshot {snapshot_id}", code="unknown_snapshot")
