@@ -3,7 +3,7 @@
 For TownInfo and CamRestaurants, trains a fresh baseline KTD-Q policy (bonus-greedy) on ``--dialogues``
 simulated dialogues through ``dm_core.experiments.runner.train``, then runs ``--dialogues`` greedy test
 dialogues with the trained policy (``runner.evaluate``), and prints the median rate over ``--repeats`` runs,
-the machine, and a fingerprint of what was computed (every dialogue's result row and action sequence), so
+the machine (the training rate also on process CPU time, steadier on a shared machine), and a fingerprint of what was computed (every dialogue's result row and action sequence), so
 a speed-up can be checked to leave the dialogues unchanged. Target (issue 3): ≥ 50 training dialogues/s on one core.
 
     OMP_NUM_THREADS=1 .venv/bin/python bench/train_speed.py [--dialogues 150] [--repeats 3] [--seed 0]
@@ -43,21 +43,22 @@ def machine() -> str:
             f"{platform.system()} {platform.release()}; OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}")
 
 
-def run_once(domain_name: str, dialogues: int, seed: int) -> tuple[float, float, int, str]:
-    """(training dialogues/s, greedy dialogues/s, training turns, fingerprint) of one run."""
+def run_once(domain_name: str, dialogues: int, seed: int) -> tuple[float, float, float, int, str]:
+    """(training dialogues/s wall, the same on CPU time, greedy dialogues/s, training turns, fingerprint)."""
     domain = load_domain(domain_name)
     cond = get_condition("baseline")
     policy = make_policy(cond, domain)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     learned = train(policy, domain, cond, USER, dialogues, [seed])
-    t_train = time.perf_counter() - t0
+    t_train, c_train = time.perf_counter() - t0, time.process_time() - c0
     t0 = time.perf_counter()
     tested = evaluate(policy, domain, USER, dialogues, [seed, 99])
     t_test = time.perf_counter() - t0
     h = hashlib.sha256()
     for r in learned + tested:
         h.update(repr((r.row(), r.actions)).encode())
-    return dialogues / t_train, dialogues / t_test, sum(r.turns for r in learned), h.hexdigest()[:16]
+    return (dialogues / t_train, dialogues / c_train, dialogues / t_test, sum(r.turns for r in learned),
+            h.hexdigest()[:16])
 
 
 def main() -> int:
@@ -69,15 +70,14 @@ def main() -> int:
     args = ap.parse_args()
     print(f"machine: {machine()}")
     print(f"KTD-Q baseline, error 15%, 3-best, {args.dialogues} dialogues, median of {args.repeats}")
-    print(f"{'domain':15} {'train dlg/s':>11} {'ms/turn':>8} {'greedy dlg/s':>12}  fingerprint")
+    print(f"{'domain':15} {'train dlg/s':>11} {'(cpu)':>6} {'ms/turn':>8} {'greedy dlg/s':>12}  fingerprint")
     for name in args.domains:
         runs = [run_once(name, args.dialogues, args.seed) for _ in range(args.repeats)]
-        train_rate = float(np.median([r[0] for r in runs]))
-        test_rate = float(np.median([r[1] for r in runs]))
-        turns = runs[0][2]
-        prints = sorted({r[3] for r in runs})
+        train_rate, cpu_rate, test_rate = (float(np.median([r[i] for r in runs])) for i in range(3))
+        turns = runs[0][3]
+        prints = sorted({r[4] for r in runs})
         ms_turn = 1e3 * args.dialogues / train_rate / turns
-        print(f"{name:15} {train_rate:11.1f} {ms_turn:8.2f} {test_rate:12.1f}  {','.join(prints)}")
+        print(f"{name:15} {train_rate:11.1f} {cpu_rate:6.1f} {ms_turn:8.2f} {test_rate:12.1f}  {','.join(prints)}")
     return 0
 
 

@@ -24,6 +24,7 @@ ACT_TYPES = tuple(dict.fromkeys(USER_ACT_TYPES + SYSTEM_ACT_TYPES))
 _TYPE_RE = re.compile(r"[a-z_]+")
 _SLOT_RE = re.compile(r"[a-z_][a-z0-9_]*")
 _FORBIDDEN_IN_VALUE = set("()|,=")
+_BLANK_FORBIDDEN = str.maketrans({c: " " for c in _FORBIDDEN_IN_VALUE})
 
 
 class ActParseError(ValueError):
@@ -190,7 +191,7 @@ def _canonical(text: str) -> str:
 
 def make_value_safe(value: str) -> str:
     """Lower-case a value and strip characters the act syntax reserves."""
-    return "".join(" " if c in _FORBIDDEN_IN_VALUE else c for c in value.lower()).strip()
+    return value.lower().translate(_BLANK_FORBIDDEN).strip()
 
 
 def types_of(text: str) -> tuple[str, ...]:

@@ -55,7 +55,7 @@ class HISBelief:
     def __init__(self, domain: Domain, config: BeliefConfig | None = None) -> None:
         self.domain = domain
         self.config = config or BeliefConfig()
-        self.space = SlotSpace(domain, self.config.prior, self.config.smoothing, self.config.dontcare_prior)
+        self.space = SlotSpace.shared(domain, self.config.prior, self.config.smoothing, self.config.dontcare_prior)
         self.act_model = ActTypeModel(self.config.act_types)
         self.parts = PartitionSet(self.space)
         n_slots = len(self.space.slots)

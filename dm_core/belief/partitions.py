@@ -9,7 +9,8 @@ belief update and the consistency checks are vectorised over partitions.
 
 from __future__ import annotations
 
-from typing import Mapping
+import weakref
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -47,7 +48,7 @@ class SlotSpace:
             self.prior[lo:lo + len(vals)] = (1.0 - dontcare_prior) * w / w.sum()
             self.prior[lo + len(vals)] = dontcare_prior
         self.column_slot = np.repeat(np.arange(len(self.slots)), sizes)
-        self.column_value = [v for vals in self.values for v in vals]
+        self.column_value = tuple(v for vals in self.values for v in vals)
         self.entity = self.slot_index.get(domain.entity_slot) if domain.entity_slot else None
         self.applies: np.ndarray | None = None
         if self.entity is not None:
@@ -60,6 +61,22 @@ class SlotSpace:
                 self.applies[t] = [s in own for s in self.slots]
             self.applies[-1] = [s in common for s in self.slots]
 
+    @classmethod
+    def shared(cls, domain: Domain, prior: str = "database", smoothing: float = 1.0,
+               dontcare_prior: float = 0.1) -> "SlotSpace":
+        """The (read-only) slot space of a domain with these settings, built once and shared by beliefs."""
+        per_db = _SPACES.setdefault(domain.db, {})
+        key = (id(domain), prior, float(smoothing), float(dontcare_prior))
+        found = per_db.get(key)
+        if found is not None and found[0]() is domain:
+            return found[1]
+        space = cls(domain, prior, smoothing, dontcare_prior)
+        for arr in (space.offsets, space.dontcare, space.prior, space.column_slot, space.applies):
+            if arr is not None:
+                arr.setflags(write=False)
+        per_db[key] = (weakref.ref(domain), space)
+        return space
+
     def index(self, slot: str, value: str) -> int | None:
         """Value index of slot=value, or None if the slot is not informable or the value not in the ontology."""
         s = self.slot_index.get(slot)
@@ -67,6 +84,9 @@ class SlotSpace:
 
     def columns(self, s: int) -> slice:
         return slice(int(self.offsets[s]), int(self.offsets[s + 1]))
+
+
+_SPACES: "weakref.WeakKeyDictionary[Any, dict[tuple, tuple[weakref.ref, SlotSpace]]]" = weakref.WeakKeyDictionary()
 
 
 class PartitionSet:

@@ -11,7 +11,7 @@ from dm_core import acts
 from dm_core.acts import Act
 from dm_core.domain import DONTCARE, Domain
 from dm_core.nlg.phrases import FLAG_VALUES, UNKNOWN_VALUES, Phrases, finish, join_words
-from dm_core.nlg.templates import Chooser, fill, load_templates, usable
+from dm_core.nlg.templates import Chooser, fill, load_templates, shared_templates, usable
 
 Pairs = Sequence[tuple[str, str]]
 
@@ -24,7 +24,7 @@ class Renderer:
     def __init__(self, domain: Domain, rng: np.random.Generator | None = None,
                  templates: str | Path | Mapping[str, Any] | None = None) -> None:
         self.domain = domain
-        self.spec = load_templates(domain, templates)
+        self.spec = shared_templates(domain) if templates is None else load_templates(domain, templates)
         self.chooser = Chooser(rng)
         self.phrases = Phrases(domain, self.spec, self.chooser, side=self.side)
         self.t: Mapping[str, Any] = self.spec.get(self.side, {})

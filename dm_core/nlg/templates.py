@@ -60,6 +60,20 @@ def load_templates(domain: Domain, extra: str | Path | Mapping[str, Any] | None 
     return spec
 
 
+_SHARED: dict[tuple, dict[str, Any]] = {}
+
+
+def shared_templates(domain: Domain) -> dict[str, Any]:
+    """``load_templates(domain)`` read once per set of files (re-read when one changes); treat as read-only."""
+    key = tuple((str(f), f.stat().st_mtime_ns) for f in template_files(domain))
+    spec = _SHARED.get(key)
+    if spec is None:
+        if len(_SHARED) >= 64:
+            _SHARED.clear()
+        spec = _SHARED[key] = load_templates(domain)
+    return spec
+
+
 class Chooser:
     """Picks one of several variants with the injected rng; always the first when there is no rng."""
 

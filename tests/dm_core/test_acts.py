@@ -1,6 +1,6 @@
 import pytest
 
-from dm_core.acts import Act, ActParseError, canonical, format, parse
+from dm_core.acts import Act, ActParseError, canonical, format, make_value_safe, parse
 
 CANONICAL = [
     "hello()",
@@ -76,3 +76,8 @@ def test_canonical_reorders_and_rejects_what_parse_rejects():
         canonical("inform(food=)")
     with pytest.raises(TypeError):
         canonical(3)
+
+
+def test_make_value_safe_blanks_reserved_characters_and_lowers():
+    assert make_value_safe("  Pizza (Hut)|Fen, Ditton=1 ") == "pizza  hut  fen  ditton 1"
+    assert make_value_safe("()") == ""
