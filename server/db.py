@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import threading
-from contextlib import contextmanager, nullcontext
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
+from typing import Callable, Iterator
 
 from sqlalchemy import Engine, create_engine, event
 from sqlalchemy.engine import make_url
@@ -53,11 +53,18 @@ def make_engine(url: str, busy_timeout_ms: int = 30000) -> Engine:
     return engine
 
 
-class Database:
-    """One engine with a writing session factory (serialised on SQLite) and a reading one.
+class CommitFailed(RuntimeError):
+    """The group commit holding this thread's writes failed; nothing of them is stored."""
 
-    On SQLite the writers of one process queue on a lock before ``BEGIN IMMEDIATE``: SQLite's own busy
-    handler polls with growing sleeps, which turns contention into long tail latencies.
+
+class Database:
+    """One engine with a writing session factory and a reading one.
+
+    On SQLite every write of the process goes through one connection with group commit: each ``writing()``
+    block runs in a savepoint of a shared ``BEGIN IMMEDIATE`` transaction, and a committer thread commits
+    (one fsync) whatever blocks finished while the previous commit was on disk. ``durable()`` waits for the
+    commit of the calling thread's last block, so a reply sent after it survives kill -9. On PostgreSQL each
+    block is its own transaction, committed on leaving it.
     """
 
     def __init__(self, url: str, busy_timeout_ms: int = 30000) -> None:
@@ -65,17 +72,125 @@ class Database:
         self.write: sessionmaker[Session] = sessionmaker(self.engine, expire_on_commit=False)
         self.read: sessionmaker[Session] = sessionmaker(
             self.engine.execution_options(**{READONLY: True}), expire_on_commit=False)
-        self._writer = threading.Lock() if self.sqlite else nullcontext()
+        self.on_failed_commit: list[Callable[[], None]] = []
+        self._local = threading.local()
+        self._group: _GroupCommit | None = _GroupCommit(self) if self.sqlite else None
 
     @contextmanager
-    def writing(self) -> Iterator[Session]:
-        """One write transaction, committed on leaving the block (rolled back on an exception)."""
-        with self._writer, self.write.begin() as s:
+    def writing(self, wait: bool = True) -> Iterator[Session]:
+        """One unit of writes, rolled back alone on an exception; with ``wait=False`` on SQLite it is durable only
+        after ``durable()`` returns (call that once the caller's own locks are released, so commits group)."""
+        if self._group is None:
+            with self.write.begin() as s:
+                yield s
+            return
+        with self._group.unit() as (s, epoch):
+            self._local.epoch = epoch
             yield s
+        if wait:
+            self.durable()
+
+    def durable(self) -> None:
+        """Block until this thread's last ``writing()`` block is committed; raise CommitFailed if it was not."""
+        epoch = getattr(self._local, "epoch", None)
+        if self._group is not None and epoch is not None:
+            self._local.epoch = None
+            self._group.wait(epoch)
 
     @property
     def sqlite(self) -> bool:
         return is_sqlite(self.engine)
 
     def dispose(self) -> None:
+        if self._group is not None:
+            self._group.stop()
         self.engine.dispose()
+
+
+class _GroupCommit:
+    """The shared SQLite write transaction and the thread that commits it."""
+
+    def __init__(self, db: Database) -> None:
+        self.db = db
+        self.lock = threading.Lock()
+        self.cv = threading.Condition()
+        self.session: Session | None = None
+        self.epoch = 1
+        self.committed = 0
+        self.pending = 0
+        self.failed: dict[int, str] = {}
+        self.stopping = False
+        self.thread = threading.Thread(target=self._run, name="sqlite-group-commit", daemon=True)
+        self.thread.start()
+
+    @contextmanager
+    def unit(self) -> Iterator[tuple[Session, int]]:
+        with self.lock:
+            if self.session is None:
+                self.session = self.db.write()
+                self.session.begin()
+            try:
+                nested = self.session.begin_nested()
+            except BaseException:
+                self.session.rollback()
+                self.session.close()
+                self.session = None
+                raise
+            try:
+                yield self.session, self.epoch
+                nested.commit()
+            except BaseException:
+                try:
+                    nested.rollback()
+                except Exception:
+                    pass
+                raise
+            finally:
+                with self.cv:
+                    self.pending += 1
+                    self.cv.notify_all()
+
+    def wait(self, epoch: int) -> None:
+        with self.cv:
+            while self.committed < epoch:
+                self.cv.wait()
+            why = self.failed.get(epoch)
+        if why is not None:
+            raise CommitFailed(f"the write transaction could not be committed: {why}")
+
+    def _run(self) -> None:
+        while True:
+            with self.cv:
+                while not self.pending and not self.stopping:
+                    self.cv.wait()
+                if self.stopping and not self.pending:
+                    return
+            with self.lock:
+                epoch, why = self.epoch, None
+                s, self.session = self.session, None
+                try:
+                    if s is not None:
+                        s.commit()
+                except Exception as e:  # every unit of the group fails with it
+                    why = f"{type(e).__name__}: {e}"
+                    s.rollback()
+                    for hook in list(self.db.on_failed_commit):
+                        hook()
+                finally:
+                    if s is not None:
+                        s.close()
+                with self.cv:
+                    if why is not None:
+                        self.failed[epoch] = why
+                        if len(self.failed) > 1000:
+                            self.failed.pop(min(self.failed))
+                    self.pending = 0
+                    self.committed = epoch
+                    self.epoch = epoch + 1
+                    self.cv.notify_all()
+
+    def stop(self) -> None:
+        with self.cv:
+            self.stopping = True
+            self.cv.notify_all()
+        self.thread.join(timeout=5)

@@ -83,6 +83,7 @@ class TrialService:
         self._parser: Any = None
         self._session_conditions: dict[str, int] = {}
         self._dialogues: "OrderedDict[str, tuple[int, Any]]" = OrderedDict()
+        self.db.on_failed_commit.append(self._forget_live_state)
 
     @property
     def parser(self) -> Any:
@@ -202,31 +203,34 @@ class TrialService:
         session_id = secrets.token_hex(16)
         seed = secrets.randbits(31)
         raw_pid = body.participant_id or ("anon-" + secrets.token_hex(16))
-        with rt.lock:
-            try:
-                with self.db.writing() as s:
-                    trial = repo.get_trial(s, self.trial_id)
-                    participant = repo.get_or_add_participant(s, self.trial_id, self.pseudonym(trial.secret, raw_pid))
-                    if body.consent_version is not None:
-                        repo.add_consent(s, participant_id=participant.id, trial_id=self.trial_id,
-                                         version=body.consent_version, session_id=session_id,
-                                         text_digest=hashlib.sha256(c.consent.text.encode()).hexdigest())
-                    self.learning.sync(s, rt)
-                    dialogue = engine.new_dialogue(self.domain, rt.policy, engine.turn_rng(seed, 0, 0), c.max_turns,
-                                                   info.config.explore, self.parser)
-                    t0 = time.perf_counter()
-                    first = dialogue.start()
-                    now = utcnow()
-                    sess = repo.add(s, DialogueSession(
-                        id=session_id, trial_id=self.trial_id, condition_id=info.id, participant_id=participant.id,
-                        scenario_id=scenario.id if scenario else None,
-                        scenario=scenario.model_dump(mode="json") if scenario else None, seed=seed,
-                        dialogue_state=clean(dialogue.to_dict()), turns=1, started_at=now, last_activity_at=now))
-                    repo.add(s, self._turn_row(session_id, 0, None, None, first, rt.seq, t0, now))
-                    pseudonym = participant.pseudonym
-            except BaseException:
-                rt.invalidate()
-                raise
+        try:
+            with rt.lock:
+                try:
+                    with self.db.writing(wait=False) as s:
+                        trial = repo.get_trial(s, self.trial_id)
+                        participant = repo.get_or_add_participant(s, self.trial_id, self.pseudonym(trial.secret, raw_pid))
+                        if body.consent_version is not None:
+                            repo.add_consent(s, participant_id=participant.id, trial_id=self.trial_id,
+                                             version=body.consent_version, session_id=session_id,
+                                             text_digest=hashlib.sha256(c.consent.text.encode()).hexdigest())
+                        self.learning.sync(s, rt)
+                        dialogue = engine.new_dialogue(self.domain, rt.policy, engine.turn_rng(seed, 0, 0), c.max_turns,
+                                                       info.config.explore, self.parser)
+                        t0 = time.perf_counter()
+                        first = dialogue.start()
+                        now = utcnow()
+                        sess = repo.add(s, DialogueSession(
+                            id=session_id, trial_id=self.trial_id, condition_id=info.id, participant_id=participant.id,
+                            scenario_id=scenario.id if scenario else None,
+                            scenario=scenario.model_dump(mode="json") if scenario else None, seed=seed,
+                            dialogue_state=clean(dialogue.to_dict()), turns=1, started_at=now, last_activity_at=now))
+                        repo.add(s, self._turn_row(session_id, 0, None, None, first, rt.seq, t0, now))
+                        pseudonym = participant.pseudonym
+                except BaseException:
+                    rt.invalidate()
+                    raise
+        finally:
+            self.db.durable()
         self._remember_condition(session_id, info.id)
         self._keep_dialogue(session_id, 1, dialogue)
         self.metrics.sessions.labels(name).inc()
@@ -272,6 +276,11 @@ class TrialService:
             raise NotFound(f"no session {session_id}", code="unknown_session")
         self._remember_condition(session_id, cid)
         return cid
+
+    def _forget_live_state(self) -> None:
+        self.learning.invalidate_all()
+        with self._guard:
+            self._dialogues.clear()
 
     def _remember_condition(self, session_id: str, cid: int) -> None:
         with self._guard:
@@ -331,29 +340,32 @@ class TrialService:
         rt = self.runtime(cid)
         expired = False
         dialogue = None
-        with self.session_lock(session_id), rt.lock:
-            try:
-                with self.db.writing() as s:
-                    sess = self._load(s, session_id)
-                    done = repo.turn_by_client_id(s, session_id, body.turn_id)
-                    if done is not None:
-                        return _reply(done)
-                    if sess.expired:
-                        raise Gone("the session expired after being idle", {"idle_timeout_s": self.idle_timeout_s})
-                    if sess.ended or sess.finalized:
-                        raise Conflict("the session has ended", code="session_ended")
-                    if self._idle(sess, received):
-                        self._finalize(s, sess, info, rt, None, "timeout")
-                        expired = True
-                    else:
-                        reply, dialogue = self._step(s, sess, info, rt, body, t0, received)
-                        turns = sess.turns
-            except AppError:
-                raise
-            except BaseException:
-                rt.invalidate()
-                raise
-            self._keep_dialogue(session_id, turns if dialogue is not None else 0, dialogue)
+        try:
+            with self.session_lock(session_id), rt.lock:
+                try:
+                    with self.db.writing(wait=False) as s:
+                        sess = self._load(s, session_id)
+                        done = repo.turn_by_client_id(s, session_id, body.turn_id)
+                        if done is not None:
+                            return _reply(done)
+                        if sess.expired:
+                            raise Gone("the session expired after being idle", {"idle_timeout_s": self.idle_timeout_s})
+                        if sess.ended or sess.finalized:
+                            raise Conflict("the session has ended", code="session_ended")
+                        if self._idle(sess, received):
+                            self._finalize(s, sess, info, rt, None, "timeout")
+                            expired = True
+                        else:
+                            reply, dialogue = self._step(s, sess, info, rt, body, t0, received)
+                            turns = sess.turns
+                except AppError:
+                    raise
+                except BaseException:
+                    rt.invalidate()
+                    raise
+                self._keep_dialogue(session_id, turns if dialogue is not None else 0, dialogue)
+        finally:
+            self.db.durable()
         if expired:
             raise Gone("the session expired after being idle", {"idle_timeout_s": self.idle_timeout_s})
         self.metrics.turns.labels(info.config.name).inc()
@@ -469,33 +481,36 @@ class TrialService:
         cid = self._condition_of(session_id)
         info = self.condition_info(cid)
         rt = self.runtime(cid)
-        with self.session_lock(session_id), rt.lock:
-            try:
-                with self.db.writing() as s:
-                    sess = self._load(s, session_id)
-                    done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
-                    if done is not None:
-                        return {"index": done.turn_index, "value": done.value, "late": done.late}
-                    if repo.get_turn(s, session_id, index) is None:
-                        raise NotFound(f"session {session_id} has no system turn {index}", code="unknown_turn")
-                    if self._idle(sess, utcnow()):
-                        self._finalize(s, sess, info, rt, None, "timeout")
-                    late = bool(sess.finalized or index != sess.turns - 1)
-                    repo.add(s, Appraisal(session_id=session_id, turn_index=index, feedback_id=body.feedback_id,
-                                          value=int(body.value), late=late))
-                    if not sess.finalized:
-                        sess.last_activity_at = utcnow()
-            except IntegrityError:
-                with self.db.read.begin() as s:
-                    done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
-                if done is None:
+        try:
+            with self.session_lock(session_id), rt.lock:
+                try:
+                    with self.db.writing(wait=False) as s:
+                        sess = self._load(s, session_id)
+                        done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
+                        if done is not None:
+                            return {"index": done.turn_index, "value": done.value, "late": done.late}
+                        if repo.get_turn(s, session_id, index) is None:
+                            raise NotFound(f"session {session_id} has no system turn {index}", code="unknown_turn")
+                        if self._idle(sess, utcnow()):
+                            self._finalize(s, sess, info, rt, None, "timeout")
+                        late = bool(sess.finalized or index != sess.turns - 1)
+                        repo.add(s, Appraisal(session_id=session_id, turn_index=index, feedback_id=body.feedback_id,
+                                              value=int(body.value), late=late))
+                        if not sess.finalized:
+                            sess.last_activity_at = utcnow()
+                except IntegrityError:
+                    with self.db.read.begin() as s:
+                        done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
+                    if done is None:
+                        raise
+                    return {"index": done.turn_index, "value": done.value, "late": done.late}
+                except AppError:
                     raise
-                return {"index": done.turn_index, "value": done.value, "late": done.late}
-            except AppError:
-                raise
-            except BaseException:
-                rt.invalidate()
-                raise
+                except BaseException:
+                    rt.invalidate()
+                    raise
+        finally:
+            self.db.durable()
         self.metrics.appraisals.labels(str(late).lower()).inc()
         return {"index": index, "value": int(body.value), "late": late}
 
@@ -504,24 +519,27 @@ class TrialService:
         cid = self._condition_of(session_id)
         info = self.condition_info(cid)
         rt = self.runtime(cid)
-        with self.session_lock(session_id), rt.lock:
-            try:
-                with self.db.writing() as s:
-                    sess = self._load(s, session_id)
-                    if sess.answered or repo.end_answer_of(s, session_id) is not None:
-                        raise Conflict("the session's end questions were already answered", code="already_answered")
-                    self._finalize(s, sess, info, rt, body.task_success, "timeout" if self._idle(sess, utcnow()) else "user")
-                    repo.add(s, EndAnswer(session_id=session_id, task_success=body.task_success, rating=body.rating,
-                                          comment=body.comment))
-                    sess.answered = True
-                    sess.completion_code = completion_code()
-                    out = {"session_id": session_id, "ended": True, "success": sess.success,
-                           "completion_code": sess.completion_code}
-            except AppError:
-                raise
-            except BaseException:
-                rt.invalidate()
-                raise
+        try:
+            with self.session_lock(session_id), rt.lock:
+                try:
+                    with self.db.writing(wait=False) as s:
+                        sess = self._load(s, session_id)
+                        if sess.answered or repo.end_answer_of(s, session_id) is not None:
+                            raise Conflict("the session's end questions were already answered", code="already_answered")
+                        self._finalize(s, sess, info, rt, body.task_success, "timeout" if self._idle(sess, utcnow()) else "user")
+                        repo.add(s, EndAnswer(session_id=session_id, task_success=body.task_success, rating=body.rating,
+                                              comment=body.comment))
+                        sess.answered = True
+                        sess.completion_code = completion_code()
+                        out = {"session_id": session_id, "ended": True, "success": sess.success,
+                               "completion_code": sess.completion_code}
+                except AppError:
+                    raise
+                except BaseException:
+                    rt.invalidate()
+                    raise
+        finally:
+            self.db.durable()
         return out
 
     def transcript(self, session_id: str) -> dict:
@@ -553,16 +571,19 @@ class TrialService:
             if sess is None or not self._idle(sess, utcnow()):
                 return False
         rt = self.runtime(cid)
-        with self.session_lock(session_id), rt.lock:
-            try:
-                with self.db.writing() as s:
-                    sess = self._load(s, session_id)
-                    if not self._idle(sess, utcnow()):
-                        return False
-                    self._finalize(s, sess, info, rt, None, "timeout")
-            except BaseException:
-                rt.invalidate()
-                raise
+        try:
+            with self.session_lock(session_id), rt.lock:
+                try:
+                    with self.db.writing(wait=False) as s:
+                        sess = self._load(s, session_id)
+                        if not self._idle(sess, utcnow()):
+                            return False
+                        self._finalize(s, sess, info, rt, None, "timeout")
+                except BaseException:
+                    rt.invalidate()
+                    raise
+        finally:
+            self.db.durable()
         return True
 
     def sweep(self) -> int:
