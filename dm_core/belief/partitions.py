@@ -127,14 +127,14 @@ class PartitionSet:
         cols = sp.columns(s)
         pri = sp.prior[cols]
         f = self.fixed[rows, s]
-        return np.where(f >= 0, pri[np.maximum(f, 0)], (~self.excl[rows][:, cols]) @ pri)
+        return np.where(f >= 0, pri[np.maximum(f, 0)], (~self.excl[rows, cols]) @ pri)
 
     def allowed_types(self, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
         """Boolean (rows x types+dontcare): the entity types each partition still allows."""
         e = self.space.entity
         cols = self.space.columns(e)
         f = self.fixed[rows, e]
-        allowed = ~self.excl[rows][:, cols]
+        allowed = ~self.excl[rows, cols]
         fixed_rows = f >= 0
         if fixed_rows.any():
             one_hot = np.zeros((int(fixed_rows.sum()), allowed.shape[1]), dtype=bool)
@@ -196,7 +196,9 @@ class PartitionSet:
         if sp.entity is not None and s != sp.entity:
             app = self.applicable(s)
             need = targets & ~app
-            if need.any():
+            if not need.any():
+                targets &= app
+            else:
                 e = sp.entity
                 for t in np.flatnonzero(sp.applies[:-1, s]):
                     rows = need & (self.fixed[:, e] == OPEN) & ~self.excl[:, sp.offsets[e] + t]
@@ -206,7 +208,7 @@ class PartitionSet:
                         ops.append(op)
                         need = np.concatenate([need, np.zeros(len(self) - need_len, dtype=bool)])
                 targets = (self.fixed[:, s] == OPEN) & ~self.excl[:, col]
-            targets &= self.applicable(s)
+                targets &= self.applicable(s)
         op = self._split_rows(s, v, targets)
         if op[0].size:
             ops.append(op)
