@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
 
@@ -15,17 +16,25 @@ from dm_core.domain import Domain
 DEFAULT_TABLE = Path(__file__).resolve().parent / "data" / "act_types.json"
 
 
+@functools.lru_cache(maxsize=32)
+def _read_table(path: str, mtime_ns: int) -> dict[str, dict[str, float]]:
+    """The normalised rows of an act-type table file, read once per version of the file (shared, read-only)."""
+    raw = json.loads(Path(path).read_text())
+    floor = float(raw.get("floor", 0.005))
+    rows: dict[str, dict[str, float]] = {}
+    for sys_type, row in raw["table"].items():
+        full = {t: float(row.get(t, floor)) for t in USER_ACT_TYPES}
+        total = sum(full.values())
+        rows[sys_type] = {t: p / total for t, p in full.items()}
+    return rows
+
+
 class ActTypeModel:
     """P(type(u) | type(a_m)) from a JSON table (rows: system act types; missing entries get the floor)."""
 
     def __init__(self, path: str | Path | None = None) -> None:
-        raw = json.loads(Path(path or DEFAULT_TABLE).read_text())
-        floor = float(raw.get("floor", 0.005))
-        self.rows: dict[str, dict[str, float]] = {}
-        for sys_type, row in raw["table"].items():
-            full = {t: float(row.get(t, floor)) for t in USER_ACT_TYPES}
-            total = sum(full.values())
-            self.rows[sys_type] = {t: p / total for t, p in full.items()}
+        f = Path(path or DEFAULT_TABLE).resolve()
+        self.rows: dict[str, dict[str, float]] = _read_table(str(f), f.stat().st_mtime_ns)
         self.uniform = {t: 1.0 / len(USER_ACT_TYPES) for t in USER_ACT_TYPES}
 
     def prob(self, system: SystemActInfo, user: UserActInfo) -> float:

@@ -8,6 +8,7 @@ override the generic defaults; a list of strings is a set of variants chosen wit
 
 from __future__ import annotations
 
+import functools
 import re
 from typing import Any, Iterable, Mapping, Sequence
 
@@ -39,6 +40,13 @@ def finish(text: str) -> str:
     return _SENTENCE_START.sub(lambda m: m.group(1) + m.group(2).upper(), text)
 
 
+@functools.lru_cache(maxsize=64)
+def _proper_pattern(words: tuple[str, ...]) -> re.Pattern[str] | None:
+    """One regex for a list of proper words, longest first (compiled once per list)."""
+    proper = sorted(words, key=len, reverse=True)
+    return re.compile(r"\b(" + "|".join(map(re.escape, proper)) + r")\b") if proper else None
+
+
 class Phrases:
     """Slot and value wording for one domain, on one side of the dialogue (``system`` or ``user``)."""
 
@@ -50,8 +58,7 @@ class Phrases:
         self.slots: Mapping[str, Any] = spec.get("slots", {})
         self.defaults: Mapping[str, Any] = spec.get("defaults", {})
         self._small = set(spec.get("name_small_words", ()))
-        proper = sorted(spec.get("proper_words", ()), key=len, reverse=True)
-        self._proper = re.compile(r"\b(" + "|".join(map(re.escape, proper)) + r")\b") if proper else None
+        self._proper = _proper_pattern(tuple(spec.get("proper_words", ())))
 
     # ---- casing and value formats
     def name(self, raw: str) -> str:
