@@ -7,13 +7,18 @@ from typing import Annotated, Literal
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
 
-def _no_nul(v: str) -> str:
+def _storable(v: str) -> str:
+    """Text every database stores: no NUL, no lone UTF-16 surrogates (which have no UTF-8 form)."""
     if "\x00" in v:
         raise ValueError("must not contain NUL characters")
+    try:
+        v.encode("utf-8")
+    except UnicodeEncodeError:
+        raise ValueError("must be valid Unicode text (no lone surrogates)") from None
     return v
 
 
-Str = Annotated[str, AfterValidator(_no_nul)]
+Str = Annotated[str, AfterValidator(_storable)]
 Id = Field(min_length=1, max_length=128)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from datetime import timedelta
 
 import pytest
@@ -129,3 +130,14 @@ def test_admin_unknowns_are_404(client):
     error(client.get("/api/v1/admin/sessions/nope", headers=ADMIN), 404)
     error(client.post("/api/v1/admin/conditions/1/rollback", json={"snapshot_id": 999}, headers=ADMIN), 404)
     error(client.get("/api/v1/admin/export?format=xls", headers=ADMIN), 422)
+
+
+@pytest.mark.parametrize("field", ["text", "participant_id", "comment"])
+def test_lone_surrogates_are_refused_not_a_server_error(client, field):
+    sid = start(client)["session_id"]
+    bodies = {"text": (f"/api/v1/sessions/{sid}/turns", {"turn_id": "t", "text": "x\ud800y"}),
+              "participant_id": ("/api/v1/sessions", {"consent_version": "1", "participant_id": "p\udc00"}),
+              "comment": (f"/api/v1/sessions/{sid}/end", {"comment": "c\udc00"})}
+    path, body = bodies[field]
+    r = client.post(path, content=json.dumps(body), headers={"content-type": "application/json"})
+    assert r.status_code == 422 and field in r.json()["error"]["message"]
