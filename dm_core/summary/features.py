@@ -48,6 +48,7 @@ class FeatureMap:
         self.n_features = self._o_score + int(self.score_feature)
         self.n_actions = len(self.actions)
         self.dim = self.n_actions * self.n_features
+        self._last: tuple[SummaryState, np.ndarray] | None = None
 
     @property
     def feature_names(self) -> list[str]:
@@ -61,7 +62,15 @@ class FeatureMap:
         return names
 
     def features(self, state: SummaryState) -> np.ndarray:
-        """ψ(s) as a float64 vector of length n_features."""
+        """ψ(s) as a float64 vector of length n_features (a fresh array; the last state's ψ is remembered)."""
+        last = self._last
+        if last is not None and last[0] == state:
+            return last[1].copy()
+        psi = self._features(state)
+        self._last = (state, psi.copy())
+        return psi
+
+    def _features(self, state: SummaryState) -> np.ndarray:
         psi = np.zeros(self.n_features)
         psi[0] = 1.0
         d2 = (self._cx - state.top) ** 2 + (self._cy - state.second) ** 2

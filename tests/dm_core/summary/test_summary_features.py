@@ -71,3 +71,14 @@ def test_round_trip():
     s = _state(turn=6)
     assert np.array_equal(fm.features(s), fm2.features(s))
     assert SummaryState.from_dict(s.to_dict()) == s
+
+
+def test_repeated_states_give_fresh_equal_vectors_and_a_new_state_its_own():
+    fm = FeatureMap()
+    first = fm.features(_state())
+    first[:] = -7.0
+    again = fm.features(_state())
+    assert again is not first and again[0] == 1.0 and np.all(again >= 0)
+    other = fm.features(_state(top=0.3, turn=9))
+    assert not np.array_equal(other, again)
+    np.testing.assert_array_equal(fm.features(_state()), FeatureMap().features(_state()))
