@@ -2,9 +2,10 @@
 
 For TownInfo and CamRestaurants, trains a fresh baseline KTD-Q policy (bonus-greedy) on ``--dialogues``
 simulated dialogues through ``dm_core.experiments.runner.train``, then runs ``--dialogues`` greedy test
-dialogues with the trained policy (``runner.evaluate``), and prints the median rate over ``--repeats`` runs,
-the machine (the training rate also on process CPU time, steadier on a shared machine), and a fingerprint of what was computed (every dialogue's result row and action sequence), so
-a speed-up can be checked to leave the dialogues unchanged. Target (issue 3): ≥ 50 training dialogues/s on one core.
+dialogues with the trained policy (``runner.evaluate``). Prints the median rate over ``--repeats`` runs (the
+training rate also on process CPU time, steadier on a shared machine), the machine, and a fingerprint of
+every dialogue's result row and action sequence, so a speed-up can be checked to leave the dialogues
+unchanged. Target (issue 3): ≥ 50 training dialogues/s on one core.
 
     OMP_NUM_THREADS=1 .venv/bin/python bench/train_speed.py [--dialogues 150] [--repeats 3] [--seed 0]
 """
