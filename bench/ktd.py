@@ -15,25 +15,7 @@ import time
 import numpy as np
 
 from dm_core.policy.ktd import KTDQ, KTDSARSA, KTDConfig
-
-
-def naive_step(theta, cov, h_now, h_next, reward, cfg):
-    p = len(theta)
-    cov = (1.0 + cfg.eta) * cov
-    lam = cfg.alpha ** 2 * (p + cfg.kappa) - p
-    s = np.linalg.cholesky((p + lam) * cov)
-    x = np.vstack([theta, theta + s.T, theta - s.T])
-    wm = np.full(2 * p + 1, 0.5 / (p + lam))
-    wc = wm.copy()
-    wm[0] = lam / (p + lam)
-    wc[0] = wm[0] + 1 - cfg.alpha ** 2 + cfg.beta
-    images = x @ h_now
-    if h_next is not None:
-        images = images - cfg.gamma * (x @ h_next).max(axis=1)
-    r_hat = wm @ images
-    p_r = wc @ (images - r_hat) ** 2 + cfg.obs_noise
-    gain = ((x - theta) * (wc * (images - r_hat))[:, None]).sum(axis=0) / p_r
-    return theta + gain * (reward - r_hat), cov - p_r * np.outer(gain, gain)
+from dm_core.policy.ktd_dense import dense_ktd_step
 
 
 def transitions(n, n_actions, k, rng):
@@ -72,11 +54,11 @@ def bench(p, n_actions, repeats, rng):
 
     def nq(x, a, r, xn, an):
         h_next = np.stack([blk(xn, b) for b in range(n_actions)], axis=1)
-        state["theta"], state["cov"] = naive_step(state["theta"], state["cov"], blk(x, a), h_next, r, cfg)
+        state["theta"], state["cov"] = dense_ktd_step(state["theta"], state["cov"], blk(x, a), h_next, r, cfg)
 
     def ns(x, a, r, xn, an):
         h = blk(x, a) - cfg.gamma * blk(xn, an)
-        state["theta"], state["cov"] = naive_step(state["theta"], state["cov"], h, None, r, cfg)
+        state["theta"], state["cov"] = dense_ktd_step(state["theta"], state["cov"], h, None, r, cfg)
 
     n_naive = max(5, repeats // 4)
     t_nq = per_update(nq, data[:n_naive])

@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import hashlib
 import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -27,21 +26,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from dm_core.domain import load_domain  # noqa: E402
 from dm_core.experiments.conditions import get_condition  # noqa: E402
 from dm_core.experiments.runner import evaluate, make_policy, train  # noqa: E402
+from machine import describe  # noqa: E402
 
 USER = {"error_rate": 0.15, "nbest": 3}
-
-
-def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return (f"{cpu}; {os.cpu_count()} cpus; Python {platform.python_version()}; numpy {np.__version__}; "
-            f"{platform.system()} {platform.release()}; OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}")
 
 
 def run_once(domain_name: str, dialogues: int, seed: int) -> tuple[float, float, float, int, str]:
@@ -69,7 +56,7 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--domains", nargs="+", default=["towninfo", "camrestaurants"])
     args = ap.parse_args()
-    print(f"machine: {machine()}")
+    print(f"machine: {describe()}")
     print(f"KTD-Q baseline, error 15%, 3-best, {args.dialogues} dialogues, median of {args.repeats}")
     print(f"{'domain':15} {'train dlg/s':>11} {'(cpu)':>6} {'ms/turn':>8} {'greedy dlg/s':>12}  fingerprint")
     for name in args.domains:

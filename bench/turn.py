@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -23,6 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from dm_core.dialogue import Dialogue  # noqa: E402
 from dm_core.domain import load_domain  # noqa: E402
 from dm_core.policy import ExpertPolicy  # noqa: E402
+from machine import describe  # noqa: E402
 
 SCRIPTS = {
     "towninfo": [
@@ -104,25 +104,12 @@ def run(domain_name: str, nbest: int, dialogues: int, seed: int) -> dict[str, np
     return {name: table[:, i] for i, name in enumerate(("turn",) + keys + ("summary+mapping",))}
 
 
-def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return (f"{cpu}; {os.cpu_count()} cpus; Python {platform.python_version()}; numpy {np.__version__}; "
-            f"{platform.system()} {platform.release()}")
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dialogues", type=int, default=40)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    print(f"machine: {machine()}")
+    print(f"machine: {describe()}")
     print(f"{'domain':15} {'input':7} {'turns':>5} {'median ms':>10} {'p99 ms':>8}   median ms per component")
     for domain_name in SCRIPTS:
         for nbest in (1, 5):

@@ -4,6 +4,7 @@ import logging
 import numpy as np
 import pytest
 
+from dm_core.policy.ktd_dense import dense_ktd_step
 from dm_core.policy.ktd import KTDQ, KTDSARSA, KalmanTD, KTDConfig, chol_downdate, learner_from_dict
 
 # A 5-state chain, actions left / right / stay; "right" from the last state ends the episode with +10.
@@ -62,26 +63,6 @@ def run_chain(learner, rng, episodes, next_action=None, choose=None, mask=None):
 
 
 # ---- the square-root filter against a straightforward dense implementation -------------------------------
-
-def dense_ktd_step(theta, cov, h_now, h_next, reward, cfg):
-    """Textbook KTD: P ← (1+η)P, Cholesky, 2p+1 sigma points, images through g, Kalman correction."""
-    p = len(theta)
-    cov = (1.0 + cfg.eta) * cov
-    lam = cfg.alpha ** 2 * (p + cfg.kappa) - p
-    s = np.linalg.cholesky((p + lam) * cov)
-    x = np.vstack([theta, theta + s.T, theta - s.T])
-    wm = np.full(2 * p + 1, 0.5 / (p + lam))
-    wc = wm.copy()
-    wm[0] = lam / (p + lam)
-    wc[0] = wm[0] + 1 - cfg.alpha ** 2 + cfg.beta
-    images = x @ h_now
-    if h_next is not None:
-        images = images - cfg.gamma * (x @ h_next).max(axis=1)
-    r_hat = wm @ images
-    p_r = wc @ (images - r_hat) ** 2 + cfg.obs_noise
-    gain = ((x - theta) * (wc * (images - r_hat))[:, None]).sum(axis=0) / p_r
-    return theta + gain * (reward - r_hat), cov - p_r * np.outer(gain, gain)
-
 
 def block(x, a, n_actions):
     out = np.zeros(n_actions * len(x))
