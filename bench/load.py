@@ -7,9 +7,10 @@ text pipeline, and it posts its thumbs up/down when it has one. The same clients
 ``--max-seconds``; only a server on this machine (127.0.0.1 / localhost) is accepted.
 
 Run: ``.venv/bin/python bench/load.py --url http://127.0.0.1:8000 --clients 8 --dialogues 160``
-(``--pause 1`` for participants who think about a second between turns). Start the server with
-``SOCIALDM_RATE_LIMIT_PER_MINUTE=0``. Prints one JSON object: turns/s and p50/p95/p99 of the turn requests,
-the same for the floor, error counts, and the machine.
+(``--pause 1`` for participants who think about a second between turns; ``--server-pid PID`` adds the server
+process's CPU time per turn, from ``/proc/PID/stat``, which other load on the machine barely moves). Start the
+server with ``SOCIALDM_RATE_LIMIT_PER_MINUTE=0``. Prints one JSON object: turns/s and p50/p95/p99 of the turn
+requests, the same for the floor, error counts, and the machine.
 """
 
 from __future__ import annotations
@@ -112,6 +113,13 @@ def floor(base: str, n: int, pause: float, seed: int, tally: Tally) -> None:
                 tally.error(type(e).__name__)
 
 
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of process ``pid`` so far (all its threads), from /proc."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def run(threads: list[threading.Thread]) -> float:
     t0 = time.perf_counter()
     for t in threads:
@@ -136,6 +144,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--pause", type=float, default=0.0, help="mean think time before each turn, seconds")
     ap.add_argument("--max-seconds", type=float, default=120.0, help="no new dialogue or turn after this")
     ap.add_argument("--no-floor", action="store_true", help="skip the trivial-endpoint run")
+    ap.add_argument("--server-pid", type=int, default=None, help="report this server process's CPU ms per turn")
     args = ap.parse_args(argv)
     if urlparse(args.url).hostname not in LOCAL_HOSTS:
         ap.error("--url must point at this machine (127.0.0.1 or localhost)")
@@ -149,10 +158,15 @@ def main(argv: list[str] | None = None) -> dict:
     def client(k: int) -> None:
         counts[k] = participant(args.url, per, k, args.pause, deadline, tally)
 
+    cpu0 = cpu_seconds(args.server_pid) if args.server_pid else None
     wall = run([threading.Thread(target=client, args=(k,)) for k in range(args.clients)])
     out = {"clients": args.clients, "pause_s": args.pause, "dialogues": tally.dialogues,
            "turns": summary(tally, wall)}
     out["turns_per_s"] = out["turns"]["per_s"]
+    if cpu0 is not None and tally.latency:
+        cpu = cpu_seconds(args.server_pid) - cpu0
+        out["server_cpu"] = {"seconds": round(cpu, 2), "ms_per_turn": round(1000 * cpu / len(tally.latency), 2),
+                             "turns_per_cpu_s": round(len(tally.latency) / cpu, 1) if cpu else None}
     if not args.no_floor:
         ft = Tally()
         fwall = run([threading.Thread(target=floor, args=(args.url, counts[k], args.pause, k, ft))

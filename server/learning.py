@@ -101,9 +101,9 @@ class Learning:
             log.warning("condition %s: update from session %s turn %s refused (non-finite or not a learner)",
                         rt.condition_id, session_id, turn_index)
         seq = cond.head_seq + 1
-        repo.add(s, PolicyUpdate(condition_id=rt.condition_id, seq=seq, kind="update", session_id=session_id,
-                                 turn_index=turn_index, payload=payload, accepted=accepted))
-        cond.head_seq = seq
+        repo.insert_log_entry(s, {"condition_id": rt.condition_id, "seq": seq, "kind": "update", "session_id": session_id,
+                                  "turn_index": turn_index, "payload": payload, "accepted": accepted})
+        repo.advance_head(s, cond, seq)
         rt.seq = seq
         if seq % self.checkpoint_every == 0:
             repo.prune_checkpoints(s, rt.condition_id, before=seq - self.checkpoint_every)

@@ -1,15 +1,46 @@
-"""Every SQL query of the server; services call these inside the transactions they own."""
+"""Every SQL query of the server; services call these inside the transactions they own.
+
+The statements of a turn, an appraisal and a session's end are built once, with bound parameters: building a
+SQLAlchemy statement costs several times more CPU than executing a cached one.
+"""
 
 from __future__ import annotations
 
 from datetime import datetime
 from typing import Any, Sequence
 
-from sqlalchemy import Select, and_, case, delete, func, select, update
+from sqlalchemy import Row, Select, and_, bindparam, case, delete, func, insert, select, update
 from sqlalchemy.orm import Session
+from sqlalchemy.orm.attributes import set_committed_value
 
 from server.models import (Appraisal, Condition, ConsentRecord, DialogueSession, EndAnswer, Participant,
                            PolicySnapshot, PolicyUpdate, Trial, Turn)
+
+_T = Turn.__table__.c
+_A = Appraisal.__table__.c
+_SID, _IDX = bindparam("sid"), bindparam("idx")
+_LOCKED = {"populate_existing": True}
+_GET_CONDITION = select(Condition).where(Condition.id == bindparam("cid"))
+_GET_CONDITION_LOCKED = _GET_CONDITION.with_for_update().execution_options(**_LOCKED)
+_CONDITION_HEAD = select(Condition.head_seq).where(Condition.id == bindparam("cid"))
+_SET_HEAD = update(Condition.__table__).where(Condition.__table__.c.id == bindparam("cid_"))
+_GET_SESSION = select(DialogueSession).where(DialogueSession.id == _SID)
+_GET_SESSION_LOCKED = _GET_SESSION.with_for_update().execution_options(**_LOCKED)
+_UPDATE_SESSION = update(DialogueSession.__table__).where(DialogueSession.__table__.c.id == bindparam("sid_"))
+_TURN_REPLY = select(_T["index"], _T.system_text, _T.system_act, _T.ended).where(
+    _T.session_id == _SID, _T.turn_id == bindparam("tid"))
+_TURN_EXISTS = select(_T.id).where(_T.session_id == _SID, _T["index"] == _IDX)
+_TURN_OUTCOMES = select(_T["index"], _T.system_act, _T.reward).where(_T.session_id == _SID).order_by(_T["index"])
+_TURN_HISTORY = (select(_T["index"], _T.features, _T.action_index, _T.reward, _T.appraisal)
+                 .where(_T.session_id == _SID, _T["index"] <= _IDX).order_by(_T["index"]))
+_INSERT_TURN = insert(Turn.__table__)
+_SET_OUTCOME = update(Turn.__table__).where(_T.session_id == bindparam("sid_"), _T["index"] == bindparam("idx_"))
+_APPRAISAL_BY_FEEDBACK = select(_A.turn_index, _A.value, _A.late).where(_A.session_id == _SID,
+                                                                        _A.feedback_id == bindparam("fid"))
+_COUNTED_APPRAISAL = (select(_A.value).where(_A.session_id == _SID, _A.turn_index == _IDX, _A.late.is_(False))
+                      .order_by(_A.id.desc()).limit(1))
+_INSERT_APPRAISAL = insert(Appraisal.__table__)
+_INSERT_LOG_ENTRY = insert(PolicyUpdate.__table__)
 
 # trials and conditions
 
@@ -36,14 +67,17 @@ def conditions_of(s: Session, trial_id: str | None = None) -> Sequence[Condition
 
 
 def get_condition(s: Session, condition_id: int, lock: bool = False) -> Condition | None:
-    q = select(Condition).where(Condition.id == condition_id)
-    if lock:
-        q = q.with_for_update().execution_options(populate_existing=True)
-    return s.scalars(q).first()
+    return s.scalars(_GET_CONDITION_LOCKED if lock else _GET_CONDITION, {"cid": condition_id}).first()
 
 
 def condition_head(s: Session, condition_id: int) -> int | None:
-    return s.scalar(select(Condition.head_seq).where(Condition.id == condition_id))
+    return s.scalar(_CONDITION_HEAD, {"cid": condition_id})
+
+
+def advance_head(s: Session, cond: Condition, seq: int) -> None:
+    """Set a loaded condition's log head with one UPDATE, keeping the object in step without a flush."""
+    s.execute(_SET_HEAD, {"cid_": cond.id, "head_seq": seq})
+    set_committed_value(cond, "head_seq", seq)
 
 
 def session_counts(s: Session, trial_id: str) -> dict[int, int]:
@@ -72,10 +106,17 @@ def add_consent(s: Session, **fields: Any) -> ConsentRecord:
 
 
 def get_session(s: Session, session_id: str, lock: bool = False) -> DialogueSession | None:
-    q = select(DialogueSession).where(DialogueSession.id == session_id)
-    if lock:
-        q = q.with_for_update().execution_options(populate_existing=True)
-    return s.scalars(q).first()
+    return s.scalars(_GET_SESSION_LOCKED if lock else _GET_SESSION, {"sid": session_id}).first()
+
+
+def update_session(s: Session, sess: DialogueSession, **values: Any) -> None:
+    """Store some columns of a loaded session with one UPDATE, keeping the object in step without a flush.
+
+    The session must have no other pending changes (they would be flushed later, after this UPDATE).
+    """
+    s.execute(_UPDATE_SESSION, {"sid_": sess.id, **values})
+    for k, v in values.items():
+        set_committed_value(sess, k, v)
 
 
 def session_condition_id(s: Session, session_id: str) -> int | None:
@@ -90,6 +131,25 @@ def turn_by_client_id(s: Session, session_id: str, turn_id: str) -> Turn | None:
     return s.scalars(select(Turn).where(Turn.session_id == session_id, Turn.turn_id == turn_id)).first()
 
 
+def turn_reply_by_client_id(s: Session, session_id: str, turn_id: str) -> Row | None:
+    """The reply of the turn a client already sent under ``turn_id`` (index, text, act, ended), or None."""
+    return s.execute(_TURN_REPLY, {"sid": session_id, "tid": turn_id}).first()
+
+
+def turn_exists(s: Session, session_id: str, index: int) -> bool:
+    return s.execute(_TURN_EXISTS, {"sid": session_id, "idx": index}).first() is not None
+
+
+def turn_outcomes(s: Session, session_id: str) -> Sequence[Row]:
+    """Every turn's index, system act and task reward, in order (what judging a dialogue's end needs)."""
+    return s.execute(_TURN_OUTCOMES, {"sid": session_id}).all()
+
+
+def insert_turn(s: Session, values: dict[str, Any]) -> None:
+    """Append a turn row with a Core INSERT (turn rows are append-only; no ORM object is needed)."""
+    s.execute(_INSERT_TURN, values)
+
+
 def get_turn(s: Session, session_id: str, index: int) -> Turn | None:
     return s.scalars(select(Turn).where(Turn.session_id == session_id, Turn.index == index)).first()
 
@@ -100,14 +160,12 @@ def turns_of(s: Session, session_id: str) -> Sequence[Turn]:
 
 def turn_history(s: Session, session_id: str, upto: int) -> Sequence[Any]:
     """Turns 0..upto of a session with only what a transition and the shaper need (no belief, no candidates)."""
-    q = (select(Turn.index, Turn.features, Turn.action_index, Turn.reward, Turn.appraisal)
-         .where(Turn.session_id == session_id, Turn.index <= upto).order_by(Turn.index))
-    return s.execute(q).all()
+    return s.execute(_TURN_HISTORY, {"sid": session_id, "idx": upto}).all()
 
 
 def set_turn_outcome(s: Session, session_id: str, index: int, values: dict[str, Any]) -> None:
     """Store a completed transition's rewards, appraisal and log entry on its turn row."""
-    s.execute(update(Turn).where(Turn.session_id == session_id, Turn.index == index).values(**values))
+    s.execute(_SET_OUTCOME, {"sid_": session_id, "idx_": index, **values})
 
 
 def expired_session_ids(s: Session, before: datetime, limit: int = 100) -> list[str]:
@@ -118,15 +176,18 @@ def expired_session_ids(s: Session, before: datetime, limit: int = 100) -> list[
 # appraisals and end answers
 
 
-def appraisal_by_feedback_id(s: Session, session_id: str, feedback_id: str) -> Appraisal | None:
-    return s.scalars(select(Appraisal).where(Appraisal.session_id == session_id, Appraisal.feedback_id == feedback_id)).first()
+def appraisal_by_feedback_id(s: Session, session_id: str, feedback_id: str) -> Row | None:
+    """The stored click a client sent under ``feedback_id`` (turn_index, value, late), or None."""
+    return s.execute(_APPRAISAL_BY_FEEDBACK, {"sid": session_id, "fid": feedback_id}).first()
+
+
+def insert_appraisal(s: Session, values: dict[str, Any]) -> None:
+    s.execute(_INSERT_APPRAISAL, values)
 
 
 def counted_appraisal(s: Session, session_id: str, index: int) -> int | None:
     """The last on-time rating of system turn ``index`` (the one that counts), or None."""
-    q = (select(Appraisal.value).where(Appraisal.session_id == session_id, Appraisal.turn_index == index,
-                                       Appraisal.late.is_(False)).order_by(Appraisal.id.desc()).limit(1))
-    return s.scalar(q)
+    return s.scalar(_COUNTED_APPRAISAL, {"sid": session_id, "idx": index})
 
 
 def appraisals_of(s: Session, session_id: str) -> Sequence[Appraisal]:
@@ -137,6 +198,11 @@ def end_answer_of(s: Session, session_id: str) -> EndAnswer | None:
     return s.scalars(select(EndAnswer).where(EndAnswer.session_id == session_id)).first()
 
 # the policy log
+
+
+def insert_log_entry(s: Session, values: dict[str, Any]) -> None:
+    """Append one policy-log entry with a Core INSERT (the log is append-only)."""
+    s.execute(_INSERT_LOG_ENTRY, values)
 
 
 def log_entries(s: Session, condition_id: int, after: int, upto: int) -> Sequence[PolicyUpdate]:

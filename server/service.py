@@ -224,7 +224,7 @@ class TrialService:
                             scenario_id=scenario.id if scenario else None,
                             scenario=scenario.model_dump(mode="json") if scenario else None, seed=seed,
                             dialogue_state=clean(dialogue.to_dict()), turns=1, started_at=now, last_activity_at=now))
-                        repo.add(s, self._turn_row(session_id, 0, None, None, first, rt.seq, t0, now))
+                        repo.insert_turn(s, self._turn_row(session_id, 0, None, None, first, rt.seq, t0, now))
                         pseudonym = participant.pseudonym
                 except BaseException:
                     rt.invalidate()
@@ -239,7 +239,8 @@ class TrialService:
                 "ended": bool(first.ended)}
 
     def _turn_row(self, session_id: str, index: int, body: TurnCreate | None, decision: Any, st: Any, version: int,
-                  t0: float, received: datetime) -> Turn:
+                  t0: float, received: datetime) -> dict[str, Any]:
+        """The values of a new turn row."""
         state = getattr(st, "state", None)
         user_nbest = None
         if body is not None and body.nbest is not None:
@@ -248,7 +249,7 @@ class TrialService:
             user_nbest = [h.model_dump() for h in body.acts]
         candidates = decision.candidates if decision is not None else getattr(st, "candidates", None)
         explored = decision.explored if decision is not None else None
-        return Turn(
+        return dict(
             session_id=session_id, index=index, turn_id=body.turn_id if body else None,
             input_kind=body.kind if body else None, user_text=body.text if body else None,
             user_nbest=clean(user_nbest), parsed_acts=clean(getattr(st, "user_nbest", None)),
@@ -345,7 +346,7 @@ class TrialService:
                 try:
                     with self.db.writing(wait=False) as s:
                         sess = self._load(s, session_id)
-                        done = repo.turn_by_client_id(s, session_id, body.turn_id)
+                        done = repo.turn_reply_by_client_id(s, session_id, body.turn_id)
                         if done is not None:
                             return _reply(done)
                         if sess.expired:
@@ -377,7 +378,14 @@ class TrialService:
         """One turn inside the caller's transaction: the closed appraisal window, observe, choose, respond, learn."""
         index = sess.turns
         cfg = info.config
-        self.learning.sync(s, rt)
+        cond = None
+        if self.db.sqlite and cfg.learner != "expert" and cfg.learning:
+            # One locked condition read serves both the catch-up and the update (on SQLite the write
+            # transaction already excludes other writers, so taking it before the dialogue work costs nothing).
+            cond = repo.get_condition(s, info.id, lock=True)
+            self.learning.sync(s, rt, cond.head_seq)
+        else:
+            self.learning.sync(s, rt)
         dialogue = self._take_dialogue(sess, rt)
         appraisal = repo.counted_appraisal(s, sess.id, index - 1)
         if appraisal:
@@ -396,20 +404,19 @@ class TrialService:
         st = dialogue.respond(decision)
         row = self._turn_row(sess.id, index, body, decision, st, version, t0, received)
         if not (st.ended and st.ended_by in ("user", "limit")):
-            self._learn(s, sess, info, rt, index - 1, terminal=False, success=False, nxt=row, appraisal=appraisal)
-        repo.add(s, row)
+            self._learn(s, sess, info, rt, index - 1, terminal=False, success=False, nxt=row, appraisal=appraisal,
+                        cond=cond)
+        repo.insert_turn(s, row)
         now = utcnow()
-        sess.dialogue_state = clean(dialogue.to_dict())
-        sess.turns = index + 1
-        sess.last_activity_at = now
+        values: dict[str, Any] = {"dialogue_state": clean(dialogue.to_dict()), "turns": index + 1, "last_activity_at": now}
         if st.ended:
-            sess.ended = True
-            sess.ended_by = st.ended_by or "system"
-            sess.ended_at = now
+            values.update(ended=True, ended_by=st.ended_by or "system", ended_at=now)
+        repo.update_session(s, sess, **values)
         return _reply(row), dialogue
 
     def _learn(self, s: Session, sess: DialogueSession, info: ConditionInfo, rt: Runtime, k: int, *, terminal: bool,
-               success: bool, nxt: Turn | None, appraisal: int | None | object = ...) -> float | None:
+               success: bool, nxt: dict | None, appraisal: int | None | object = ...,
+               cond: Condition | None = None) -> float | None:
         """Complete transition k (system turn k's state and action) and give it to the condition's learner.
 
         Reads only the few columns of the session's earlier turns that the shaper replays; returns the task
@@ -426,8 +433,8 @@ class TrialService:
         if appraisal is ...:
             appraisal = repo.counted_appraisal(s, sess.id, k)
         reward = engine.TURN_REWARD + (engine.SUCCESS_REWARD if terminal and success else 0.0)
-        next_features = None if terminal or nxt is None else nxt.features
-        next_action = None if terminal or nxt is None else nxt.action_index
+        next_features = None if terminal or nxt is None else nxt["features"]
+        next_action = None if terminal or nxt is None else nxt["action_index"]
         shaper = engine.make_shaper(info.config, rt.policy)
         shaped = reward
         if shaper is not None:
@@ -438,10 +445,13 @@ class TrialService:
         values: dict[str, Any] = {"reward": reward, "shaped_reward": shaped if _finite(shaped) else None,
                                   "appraisal": appraisal}
         learns = info.config.learner != "expert" and info.config.learning
-        cond = repo.get_condition(s, info.id, lock=True) if learns else None
+        if learns and cond is None:
+            cond = repo.get_condition(s, info.id, lock=True)
+        elif not learns:
+            cond = None
         if cond is not None and not cond.frozen:
             payload = clean(engine.transition_payload(start.features, start.action_index, shaped, next_features,
-                                                      None if terminal or nxt is None else nxt.mask, terminal,
+                                                      None if terminal or nxt is None else nxt["mask"], terminal,
                                                       next_action))
             seq, accepted = self.learning.append_update(s, rt, payload, sess.id, k, cond=cond)
             values["update_seq"] = seq
@@ -454,7 +464,7 @@ class TrialService:
         """End the dialogue for good: judge success and learn the terminal transition (idempotent)."""
         if sess.finalized:
             return
-        turns = list(repo.turns_of(s, sess.id))
+        turns = repo.turn_outcomes(s, sess.id)
         abandoned = reason == "timeout" and not sess.ended
         if sess.ended_by == "limit" or abandoned:
             success = False
@@ -489,15 +499,15 @@ class TrialService:
                         done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
                         if done is not None:
                             return {"index": done.turn_index, "value": done.value, "late": done.late}
-                        if repo.get_turn(s, session_id, index) is None:
+                        if not repo.turn_exists(s, session_id, index):
                             raise NotFound(f"session {session_id} has no system turn {index}", code="unknown_turn")
                         if self._idle(sess, utcnow()):
                             self._finalize(s, sess, info, rt, None, "timeout")
                         late = bool(sess.finalized or index != sess.turns - 1)
-                        repo.add(s, Appraisal(session_id=session_id, turn_index=index, feedback_id=body.feedback_id,
-                                              value=int(body.value), late=late))
+                        repo.insert_appraisal(s, {"session_id": session_id, "turn_index": index,
+                                                  "feedback_id": body.feedback_id, "value": int(body.value), "late": late})
                         if not sess.finalized:
-                            sess.last_activity_at = utcnow()
+                            repo.update_session(s, sess, last_activity_at=utcnow())
                 except IntegrityError:
                     with self.db.read.begin() as s:
                         done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
@@ -607,7 +617,10 @@ def _finite(x: Any) -> bool:
         return False
 
 
-def _reply(t: Turn) -> dict:
+def _reply(t: Any) -> dict:
+    """The reply to a turn, from a stored row (or a row's values)."""
+    if type(t) is dict:
+        return {"index": t["index"], "text": t["system_text"], "act": t["system_act"], "ended": bool(t["ended"])}
     return {"index": t.index, "text": t.system_text, "act": t.system_act, "ended": bool(t.ended)}
 
 
