@@ -310,7 +310,9 @@ def test_keyboard_only_rating_and_sending(page, live_server, api):
     page.keyboard.type("I'm looking for a cheap chinese restaurant")
     with page.expect_response(lambda r: r.url.endswith("/turns")):
         page.keyboard.press("Enter")
+    expect(system_messages(page)).to_have_count(2)  # the reply is on the page before we rate it
     last = system_messages(page).last
+    expect(last.get_by_role("button", name="Thumbs up")).to_be_enabled()
     last.get_by_role("button", name="Thumbs up").focus()
     with page.expect_response(lambda r: r.url.endswith("/appraisal")):
         page.keyboard.press("Enter")
