@@ -10,11 +10,12 @@ from server.admin import AdminService
 from server.service import TrialService
 
 
-def _trials(request: Request) -> TrialService:
+async def _trials(request: Request) -> TrialService:
+    """Async, so FastAPI resolves it on the event loop instead of a threadpool hop per request."""
     return request.app.state.trials
 
 
-def _admin(request: Request) -> AdminService:
+async def _admin(request: Request) -> AdminService:
     return request.app.state.admin
 
 
