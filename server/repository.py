@@ -41,6 +41,20 @@ _COUNTED_APPRAISAL = (select(_A.value).where(_A.session_id == _SID, _A.turn_inde
                       .order_by(_A.id.desc()).limit(1))
 _INSERT_APPRAISAL = insert(Appraisal.__table__)
 _INSERT_LOG_ENTRY = insert(PolicyUpdate.__table__)
+_S = DialogueSession.__table__.c
+_SESSION_COUNTS = (select(_S.condition_id, func.count()).where(_S.trial_id == bindparam("trial"))
+                   .group_by(_S.condition_id))
+_SCENARIO_COUNTS = (select(_S.scenario_id, func.count()).where(_S.condition_id == bindparam("cid"))
+                    .group_by(_S.scenario_id))
+_P = Participant.__table__.c
+_PARTICIPANT_ID = select(_P.id).where(_P.trial_id == bindparam("trial"), _P.pseudonym == bindparam("pseudonym"))
+_INSERT_PARTICIPANT = insert(Participant.__table__)
+_INSERT_CONSENT = insert(ConsentRecord.__table__)
+_INSERT_SESSION = insert(DialogueSession.__table__)
+_TRIAL_SECRET = select(Trial.__table__.c.secret).where(Trial.__table__.c.id == bindparam("trial"))
+_E = EndAnswer.__table__.c
+_END_ANSWERED = select(_E.id).where(_E.session_id == _SID)
+_INSERT_END_ANSWER = insert(EndAnswer.__table__)
 
 # trials and conditions
 
@@ -80,16 +94,16 @@ def advance_head(s: Session, cond: Condition, seq: int) -> None:
     set_committed_value(cond, "head_seq", seq)
 
 
+def trial_secret(s: Session, trial_id: str) -> str | None:
+    return s.scalar(_TRIAL_SECRET, {"trial": trial_id})
+
+
 def session_counts(s: Session, trial_id: str) -> dict[int, int]:
-    rows = s.execute(select(DialogueSession.condition_id, func.count()).where(DialogueSession.trial_id == trial_id)
-                     .group_by(DialogueSession.condition_id)).all()
-    return {cid: n for cid, n in rows}
+    return {cid: n for cid, n in s.execute(_SESSION_COUNTS, {"trial": trial_id}).all()}
 
 
 def scenario_counts(s: Session, condition_id: int) -> dict[str, int]:
-    rows = s.execute(select(DialogueSession.scenario_id, func.count()).where(DialogueSession.condition_id == condition_id)
-                     .group_by(DialogueSession.scenario_id)).all()
-    return {sid: n for sid, n in rows if sid is not None}
+    return {sid: n for sid, n in s.execute(_SCENARIO_COUNTS, {"cid": condition_id}).all() if sid is not None}
 
 # participants and consent
 
@@ -101,6 +115,23 @@ def get_or_add_participant(s: Session, trial_id: str, pseudonym: str) -> Partici
 
 def add_consent(s: Session, **fields: Any) -> ConsentRecord:
     return add(s, ConsentRecord(**fields))
+
+
+def participant_id_for(s: Session, trial_id: str, pseudonym: str) -> int:
+    """The id of the trial's participant with this pseudonym, inserted if new (Core statements, no ORM objects)."""
+    pid = s.scalar(_PARTICIPANT_ID, {"trial": trial_id, "pseudonym": pseudonym})
+    if pid is None:
+        pid = s.execute(_INSERT_PARTICIPANT, {"trial_id": trial_id, "pseudonym": pseudonym}).inserted_primary_key[0]
+    return int(pid)
+
+
+def insert_consent(s: Session, values: dict[str, Any]) -> None:
+    s.execute(_INSERT_CONSENT, values)
+
+
+def insert_session(s: Session, values: dict[str, Any]) -> None:
+    """Insert a new session row with a Core INSERT (the turn that uses it next loads it)."""
+    s.execute(_INSERT_SESSION, values)
 
 # sessions and turns
 
@@ -192,6 +223,14 @@ def counted_appraisal(s: Session, session_id: str, index: int) -> int | None:
 
 def appraisals_of(s: Session, session_id: str) -> Sequence[Appraisal]:
     return s.scalars(select(Appraisal).where(Appraisal.session_id == session_id).order_by(Appraisal.id)).all()
+
+
+def end_answered(s: Session, session_id: str) -> bool:
+    return s.execute(_END_ANSWERED, {"sid": session_id}).first() is not None
+
+
+def insert_end_answer(s: Session, values: dict[str, Any]) -> None:
+    s.execute(_INSERT_END_ANSWER, values)
 
 
 def end_answer_of(s: Session, session_id: str) -> EndAnswer | None:

@@ -31,8 +31,7 @@ from server.errors import AppError, Conflict, Gone, Invalid, NotFound, TooLarge
 from server.jsonsafe import clean
 from server.learning import Learning, Runtime
 from server.metrics import Metrics
-from server.models import (Appraisal, Condition, DialogueSession, EndAnswer, PolicySnapshot, Trial, Turn,
-                           utcnow)
+from server.models import Condition, DialogueSession, PolicySnapshot, Trial, utcnow
 from server.schemas import AppraisalCreate, EndCreate, SessionCreate, TurnCreate
 from server.settings import Settings
 from server.trial import ConditionConfig, TrialConfig, check_scenarios
@@ -81,6 +80,7 @@ class TrialService:
         self._guard = threading.Lock()
         self._random = random.SystemRandom()
         self._parser: Any = None
+        self._consent_digest = hashlib.sha256(config.consent.text.encode()).hexdigest()
         self._session_conditions: dict[str, int] = {}
         self._dialogues: "OrderedDict[str, tuple[int, Any]]" = OrderedDict()
         self.db.on_failed_commit.append(self._forget_live_state)
@@ -207,25 +207,24 @@ class TrialService:
             with rt.lock:
                 try:
                     with self.db.writing(wait=False) as s:
-                        trial = repo.get_trial(s, self.trial_id)
-                        participant = repo.get_or_add_participant(s, self.trial_id, self.pseudonym(trial.secret, raw_pid))
+                        pseudonym = self.pseudonym(repo.trial_secret(s, self.trial_id), raw_pid)
+                        participant_id = repo.participant_id_for(s, self.trial_id, pseudonym)
                         if body.consent_version is not None:
-                            repo.add_consent(s, participant_id=participant.id, trial_id=self.trial_id,
-                                             version=body.consent_version, session_id=session_id,
-                                             text_digest=hashlib.sha256(c.consent.text.encode()).hexdigest())
+                            repo.insert_consent(s, {"participant_id": participant_id, "trial_id": self.trial_id,
+                                                    "version": body.consent_version, "session_id": session_id,
+                                                    "text_digest": self._consent_digest})
                         self.learning.sync(s, rt)
                         dialogue = engine.new_dialogue(self.domain, rt.policy, engine.turn_rng(seed, 0, 0), c.max_turns,
                                                        info.config.explore, self.parser)
                         t0 = time.perf_counter()
                         first = dialogue.start()
                         now = utcnow()
-                        sess = repo.add(s, DialogueSession(
-                            id=session_id, trial_id=self.trial_id, condition_id=info.id, participant_id=participant.id,
-                            scenario_id=scenario.id if scenario else None,
-                            scenario=scenario.model_dump(mode="json") if scenario else None, seed=seed,
+                        scenario_json = scenario.model_dump(mode="json") if scenario else None
+                        repo.insert_session(s, dict(
+                            id=session_id, trial_id=self.trial_id, condition_id=info.id, participant_id=participant_id,
+                            scenario_id=scenario.id if scenario else None, scenario=scenario_json, seed=seed,
                             dialogue_state=clean(dialogue.to_dict()), turns=1, started_at=now, last_activity_at=now))
                         repo.insert_turn(s, self._turn_row(session_id, 0, None, None, first, rt.seq, t0, now))
-                        pseudonym = participant.pseudonym
                 except BaseException:
                     rt.invalidate()
                     raise
@@ -234,8 +233,8 @@ class TrialService:
         self._remember_condition(session_id, info.id)
         self._keep_dialogue(session_id, 1, dialogue)
         self.metrics.sessions.labels(name).inc()
-        return {"session_id": sess.id, "condition": name, "participant_id": pseudonym,
-                "scenario": sess.scenario, "turn": {"index": 0, "text": first.text, "act": first.act},
+        return {"session_id": session_id, "condition": name, "participant_id": pseudonym,
+                "scenario": scenario_json, "turn": {"index": 0, "text": first.text, "act": first.act},
                 "ended": bool(first.ended)}
 
     def _turn_row(self, session_id: str, index: int, body: TurnCreate | None, decision: Any, st: Any, version: int,
@@ -475,15 +474,12 @@ class TrialService:
         k = len(turns) - 2 if sess.ended_by in ("user", "limit") else len(turns) - 1
         self.learning.sync(s, rt)
         last = self._learn(s, sess, info, rt, k, terminal=True, success=success, nxt=None)
-        now = utcnow()
-        sess.finalized = True
-        sess.success = success
+        values: dict[str, Any] = {
+            "finalized": True, "success": success, "expired": abandoned,
+            "task_return": float(sum(t.reward for t in turns[:max(k, 0)] if t.reward is not None) + (last or 0.0))}
         if not sess.ended:
-            sess.ended = True
-            sess.ended_by = "timeout" if reason == "timeout" else "participant"
-            sess.ended_at = now
-        sess.expired = abandoned
-        sess.task_return = float(sum(t.reward for t in turns[:max(k, 0)] if t.reward is not None) + (last or 0.0))
+            values.update(ended=True, ended_by="timeout" if reason == "timeout" else "participant", ended_at=utcnow())
+        repo.update_session(s, sess, **values)
         self.metrics.ended.labels(info.config.name, "success" if success else "failure").inc()
 
     def appraise(self, session_id: str, index: int, body: AppraisalCreate) -> dict:
@@ -534,13 +530,12 @@ class TrialService:
                 try:
                     with self.db.writing(wait=False) as s:
                         sess = self._load(s, session_id)
-                        if sess.answered or repo.end_answer_of(s, session_id) is not None:
+                        if sess.answered or repo.end_answered(s, session_id):
                             raise Conflict("the session's end questions were already answered", code="already_answered")
                         self._finalize(s, sess, info, rt, body.task_success, "timeout" if self._idle(sess, utcnow()) else "user")
-                        repo.add(s, EndAnswer(session_id=session_id, task_success=body.task_success, rating=body.rating,
-                                              comment=body.comment))
-                        sess.answered = True
-                        sess.completion_code = completion_code()
+                        repo.insert_end_answer(s, {"session_id": session_id, "task_success": body.task_success,
+                                                   "rating": body.rating, "comment": body.comment})
+                        repo.update_session(s, sess, answered=True, completion_code=completion_code())
                         out = {"session_id": session_id, "ended": True, "success": sess.success,
                                "completion_code": sess.completion_code}
                 except AppError:
