@@ -108,13 +108,8 @@ def scenario_counts(s: Session, condition_id: int) -> dict[str, int]:
 # participants and consent
 
 
-def get_or_add_participant(s: Session, trial_id: str, pseudonym: str) -> Participant:
-    p = s.scalars(select(Participant).where(Participant.trial_id == trial_id, Participant.pseudonym == pseudonym)).first()
-    return p if p is not None else add(s, Participant(trial_id=trial_id, pseudonym=pseudonym))
 
 
-def add_consent(s: Session, **fields: Any) -> ConsentRecord:
-    return add(s, ConsentRecord(**fields))
 
 
 def participant_id_for(s: Session, trial_id: str, pseudonym: str) -> int:
@@ -158,8 +153,6 @@ def pseudonym_of(s: Session, participant_id: int) -> str | None:
     return s.scalar(select(Participant.pseudonym).where(Participant.id == participant_id))
 
 
-def turn_by_client_id(s: Session, session_id: str, turn_id: str) -> Turn | None:
-    return s.scalars(select(Turn).where(Turn.session_id == session_id, Turn.turn_id == turn_id)).first()
 
 
 def turn_reply_by_client_id(s: Session, session_id: str, turn_id: str) -> Row | None:
@@ -181,8 +174,6 @@ def insert_turn(s: Session, values: dict[str, Any]) -> None:
     s.execute(_INSERT_TURN, values)
 
 
-def get_turn(s: Session, session_id: str, index: int) -> Turn | None:
-    return s.scalars(select(Turn).where(Turn.session_id == session_id, Turn.index == index)).first()
 
 
 def turns_of(s: Session, session_id: str) -> Sequence[Turn]:
