@@ -108,10 +108,6 @@ def scenario_counts(s: Session, condition_id: int) -> dict[str, int]:
 # participants and consent
 
 
-
-
-
-
 def participant_id_for(s: Session, trial_id: str, pseudonym: str) -> int:
     """The id of the trial's participant with this pseudonym, inserted if new (Core statements, no ORM objects)."""
     pid = s.scalar(_PARTICIPANT_ID, {"trial": trial_id, "pseudonym": pseudonym})
@@ -153,8 +149,6 @@ def pseudonym_of(s: Session, participant_id: int) -> str | None:
     return s.scalar(select(Participant.pseudonym).where(Participant.id == participant_id))
 
 
-
-
 def turn_reply_by_client_id(s: Session, session_id: str, turn_id: str) -> Row | None:
     """The reply of the turn a client already sent under ``turn_id`` (index, text, act, ended), or None."""
     return s.execute(_TURN_REPLY, {"sid": session_id, "tid": turn_id}).first()
@@ -172,8 +166,6 @@ def turn_outcomes(s: Session, session_id: str) -> Sequence[Row]:
 def insert_turn(s: Session, values: dict[str, Any]) -> None:
     """Append a turn row with a Core INSERT (turn rows are append-only; no ORM object is needed)."""
     s.execute(_INSERT_TURN, values)
-
-
 
 
 def turns_of(s: Session, session_id: str) -> Sequence[Turn]:
