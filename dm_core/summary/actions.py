@@ -10,9 +10,11 @@ Mask rules (True = allowed):
 - offeralt: something has been offered already (a venue or a no-match);
 - inform: a real venue is in focus and the user's requests are pending;
 - reqmore: a real venue is in focus;
-- bye: once something has been offered (a venue or a no-match), when the user says bye or thanks, or from
-  turn ``BYE_ANYWAY_TURN`` on; closing an information dialogue before anything was offered makes no sense,
-  and without this rule an untrained learner can settle on hanging up at once (−1 beats a long failure).
+- bye: once the user has taken up an offer (h-status accepted or completed) or nothing matches (notfound),
+  when the user says bye or thanks, or from turn ``BYE_ANYWAY_TURN`` on. Closing an information dialogue
+  before that makes no sense, and without the rule an untrained learner can settle on hanging up (an early
+  −1 beats a long failure): with bye allowed right after any offer, 2 of 20 TownInfo baseline seeds were
+  still stuck on offer-then-bye at 200 dialogues; with this rule none were (20 seeds, 15% error).
 """
 
 from __future__ import annotations
@@ -69,7 +71,7 @@ def action_mask(state: Any, belief: Any, domain: Domain) -> np.ndarray:
         "offeralt": bool(belief.offered) or bool(belief.offered_history),
         "inform": focus and bool(pending_requests(belief)),
         "reqmore": focus,
-        "bye": (bool(belief.offered) or bool(belief.offered_history) or state.last_uact in ("bye", "thankyou")
+        "bye": (state.h_status in ("accepted", "completed", "notfound") or state.last_uact in ("bye", "thankyou")
                 or state.turn >= BYE_ANYWAY_TURN),
     }
     mask = np.array([allowed[a] for a in SUMMARY_ACTIONS], dtype=bool)

@@ -153,7 +153,7 @@ def test_system_bye_and_turn_limit(towninfo):
     with pytest.raises(ValueError, match="not allowed"):
         dlg.respond("bye")  # nothing offered yet
     dlg.respond("offer")
-    dlg.observe(text="hmm")
+    dlg.observe(text="what is the phone number")
     assert dlg.respond("bye").ended_by == "system"
     _, turns = _run(towninfo, ["hmm"] * 10, max_turns=4)
     assert len(turns) == 5 and turns[-1].ended_by == "limit" and not turns[-2].ended

@@ -72,13 +72,16 @@ def test_some_action_is_always_allowed(towninfo, camrest, driven):
             assert _allowed(b, domain)
 
 
-def test_bye_waits_for_an_offer_a_goodbye_or_a_long_dialogue(towninfo, driven):
+def test_bye_waits_for_a_taken_offer_a_goodbye_or_no_match(towninfo, driven):
     b = driven(towninfo, SOUTH_CHINESE[:1])
     assert "bye" not in _allowed(b, towninfo)
     b.observe_system_act("request(area)")
     b.update(None, [("thankyou()|bye()", 0.9)])
     assert "bye" in _allowed(b, towninfo)
     b = driven(towninfo, SOUTH_CHINESE[:1])
-    b.observe_system_act("inform(name=none,type=restaurant,food=chinese)")
+    b.observe_system_act(OFFER)
     b.update(None, [("null()", 0.9)])
+    assert "bye" not in _allowed(b, towninfo)  # offered, but the user has not taken it up
+    b.observe_system_act(OFFER)
+    b.update(None, [("request(phone)", 0.9)])
     assert "bye" in _allowed(b, towninfo)
