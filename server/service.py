@@ -15,11 +15,11 @@ import threading
 import time
 import weakref
 from collections import OrderedDict
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from datetime import datetime, timedelta
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
@@ -158,6 +158,30 @@ class TrialService:
         with lk.lock:
             yield
 
+    @contextmanager
+    def _locked_write(self, rt: Runtime, session_id: str | None = None) -> Iterator[tuple[Session, list[Callable[[], None]]]]:
+        """One write under the session's and the condition's locks.
+
+        Callbacks put in ``after`` run once the write has gone through, still under the locks. Any failure but a
+        typed ``AppError`` drops the condition's live state (it may be ahead of the store). The caller goes on
+        only once the write is durable.
+        """
+        after: list[Callable[[], None]] = []
+        try:
+            with self.session_lock(session_id) if session_id is not None else nullcontext(), rt.lock:
+                try:
+                    with self.db.writing(wait=False) as s:
+                        yield s, after
+                except AppError:
+                    raise
+                except BaseException:
+                    rt.invalidate()
+                    raise
+                for fn in after:
+                    fn()
+        finally:
+            self.db.durable()
+
     def pseudonym(self, secret: str, participant_id: str) -> str:
         return "p-" + hmac.new(secret.encode(), participant_id.encode(), hashlib.sha256).hexdigest()[:20]
 
@@ -203,33 +227,25 @@ class TrialService:
         session_id = secrets.token_hex(16)
         seed = secrets.randbits(31)
         raw_pid = body.participant_id or ("anon-" + secrets.token_hex(16))
-        try:
-            with rt.lock:
-                try:
-                    with self.db.writing(wait=False) as s:
-                        pseudonym = self.pseudonym(repo.trial_secret(s, self.trial_id), raw_pid)
-                        participant_id = repo.participant_id_for(s, self.trial_id, pseudonym)
-                        if body.consent_version is not None:
-                            repo.insert_consent(s, {"participant_id": participant_id, "trial_id": self.trial_id,
-                                                    "version": body.consent_version, "session_id": session_id,
-                                                    "text_digest": self._consent_digest})
-                        self.learning.sync(s, rt)
-                        dialogue = engine.new_dialogue(self.domain, rt.policy, engine.turn_rng(seed, 0, 0), c.max_turns,
-                                                       info.config.explore, self.parser)
-                        t0 = time.perf_counter()
-                        first = dialogue.start()
-                        now = utcnow()
-                        scenario_json = scenario.model_dump(mode="json") if scenario else None
-                        repo.insert_session(s, dict(
-                            id=session_id, trial_id=self.trial_id, condition_id=info.id, participant_id=participant_id,
-                            scenario_id=scenario.id if scenario else None, scenario=scenario_json, seed=seed,
-                            dialogue_state=clean(dialogue.to_dict()), turns=1, started_at=now, last_activity_at=now))
-                        repo.insert_turn(s, self._turn_row(session_id, 0, None, None, first, rt.seq, t0, now))
-                except BaseException:
-                    rt.invalidate()
-                    raise
-        finally:
-            self.db.durable()
+        with self._locked_write(rt) as (s, _):
+            pseudonym = self.pseudonym(repo.trial_secret(s, self.trial_id), raw_pid)
+            participant_id = repo.participant_id_for(s, self.trial_id, pseudonym)
+            if body.consent_version is not None:
+                repo.insert_consent(s, {"participant_id": participant_id, "trial_id": self.trial_id,
+                                        "version": body.consent_version, "session_id": session_id,
+                                        "text_digest": self._consent_digest})
+            self.learning.sync(s, rt)
+            dialogue = engine.new_dialogue(self.domain, rt.policy, engine.turn_rng(seed, 0, 0), c.max_turns,
+                                           info.config.explore, self.parser)
+            t0 = time.perf_counter()
+            first = dialogue.start()
+            now = utcnow()
+            scenario_json = scenario.model_dump(mode="json") if scenario else None
+            repo.insert_session(s, dict(
+                id=session_id, trial_id=self.trial_id, condition_id=info.id, participant_id=participant_id,
+                scenario_id=scenario.id if scenario else None, scenario=scenario_json, seed=seed,
+                dialogue_state=clean(dialogue.to_dict()), turns=1, started_at=now, last_activity_at=now))
+            repo.insert_turn(s, self._turn_row(session_id, 0, None, None, first, rt.seq, t0, now))
         self._remember_condition(session_id, info.id)
         self._keep_dialogue(session_id, 1, dialogue)
         self.metrics.sessions.labels(name).inc()
@@ -339,33 +355,22 @@ class TrialService:
         info = self.condition_info(cid)
         rt = self.runtime(cid)
         expired = False
-        dialogue = None
-        try:
-            with self.session_lock(session_id), rt.lock:
-                try:
-                    with self.db.writing(wait=False) as s:
-                        sess = self._load(s, session_id)
-                        done = repo.turn_reply_by_client_id(s, session_id, body.turn_id)
-                        if done is not None:
-                            return _reply(done)
-                        if sess.expired:
-                            raise Gone("the session expired after being idle", {"idle_timeout_s": self.idle_timeout_s})
-                        if sess.ended or sess.finalized:
-                            raise Conflict("the session has ended", code="session_ended")
-                        if self._idle(sess, received):
-                            self._finalize(s, sess, info, rt, None, "timeout")
-                            expired = True
-                        else:
-                            reply, dialogue = self._step(s, sess, info, rt, body, t0, received)
-                            turns = sess.turns
-                except AppError:
-                    raise
-                except BaseException:
-                    rt.invalidate()
-                    raise
-                self._keep_dialogue(session_id, turns if dialogue is not None else 0, dialogue)
-        finally:
-            self.db.durable()
+        with self._locked_write(rt, session_id) as (s, after):
+            sess = self._load(s, session_id)
+            done = repo.turn_reply_by_client_id(s, session_id, body.turn_id)
+            if done is not None:
+                return _reply(done)
+            if sess.expired:
+                raise Gone("the session expired after being idle", {"idle_timeout_s": self.idle_timeout_s})
+            if sess.ended or sess.finalized:
+                raise Conflict("the session has ended", code="session_ended")
+            if self._idle(sess, received):
+                self._finalize(s, sess, info, rt, None, "timeout")
+                expired = True
+            else:
+                reply, dialogue = self._step(s, sess, info, rt, body, t0, received)
+                turns = sess.turns
+                after.append(lambda: self._keep_dialogue(session_id, turns, dialogue))
         if expired:
             raise Gone("the session expired after being idle", {"idle_timeout_s": self.idle_timeout_s})
         self.metrics.turns.labels(info.config.name).inc()
@@ -488,35 +493,26 @@ class TrialService:
         info = self.condition_info(cid)
         rt = self.runtime(cid)
         try:
-            with self.session_lock(session_id), rt.lock:
-                try:
-                    with self.db.writing(wait=False) as s:
-                        sess = self._load(s, session_id)
-                        done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
-                        if done is not None:
-                            return {"index": done.turn_index, "value": done.value, "late": done.late}
-                        if not repo.turn_exists(s, session_id, index):
-                            raise NotFound(f"session {session_id} has no system turn {index}", code="unknown_turn")
-                        if self._idle(sess, utcnow()):
-                            self._finalize(s, sess, info, rt, None, "timeout")
-                        late = bool(sess.finalized or index != sess.turns - 1)
-                        repo.insert_appraisal(s, {"session_id": session_id, "turn_index": index,
-                                                  "feedback_id": body.feedback_id, "value": int(body.value), "late": late})
-                        if not sess.finalized:
-                            repo.update_session(s, sess, last_activity_at=utcnow())
-                except IntegrityError:
-                    with self.db.read.begin() as s:
-                        done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
-                    if done is None:
-                        raise
+            with self._locked_write(rt, session_id) as (s, _):
+                sess = self._load(s, session_id)
+                done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
+                if done is not None:
                     return {"index": done.turn_index, "value": done.value, "late": done.late}
-                except AppError:
-                    raise
-                except BaseException:
-                    rt.invalidate()
-                    raise
-        finally:
-            self.db.durable()
+                if not repo.turn_exists(s, session_id, index):
+                    raise NotFound(f"session {session_id} has no system turn {index}", code="unknown_turn")
+                if self._idle(sess, utcnow()):
+                    self._finalize(s, sess, info, rt, None, "timeout")
+                late = bool(sess.finalized or index != sess.turns - 1)
+                repo.insert_appraisal(s, {"session_id": session_id, "turn_index": index,
+                                          "feedback_id": body.feedback_id, "value": int(body.value), "late": late})
+                if not sess.finalized:
+                    repo.update_session(s, sess, last_activity_at=utcnow())
+        except IntegrityError:  # the same feedback_id raced in from another request: answer with what it stored
+            with self.db.read.begin() as s:
+                done = repo.appraisal_by_feedback_id(s, session_id, body.feedback_id)
+            if done is None:
+                raise
+            return {"index": done.turn_index, "value": done.value, "late": done.late}
         self.metrics.appraisals.labels(str(late).lower()).inc()
         return {"index": index, "value": int(body.value), "late": late}
 
@@ -525,26 +521,16 @@ class TrialService:
         cid = self._condition_of(session_id)
         info = self.condition_info(cid)
         rt = self.runtime(cid)
-        try:
-            with self.session_lock(session_id), rt.lock:
-                try:
-                    with self.db.writing(wait=False) as s:
-                        sess = self._load(s, session_id)
-                        if sess.answered or repo.end_answered(s, session_id):
-                            raise Conflict("the session's end questions were already answered", code="already_answered")
-                        self._finalize(s, sess, info, rt, body.task_success, "timeout" if self._idle(sess, utcnow()) else "user")
-                        repo.insert_end_answer(s, {"session_id": session_id, "task_success": body.task_success,
-                                                   "rating": body.rating, "comment": body.comment})
-                        repo.update_session(s, sess, answered=True, completion_code=completion_code())
-                        out = {"session_id": session_id, "ended": True, "success": sess.success,
-                               "completion_code": sess.completion_code}
-                except AppError:
-                    raise
-                except BaseException:
-                    rt.invalidate()
-                    raise
-        finally:
-            self.db.durable()
+        with self._locked_write(rt, session_id) as (s, _):
+            sess = self._load(s, session_id)
+            if sess.answered or repo.end_answered(s, session_id):
+                raise Conflict("the session's end questions were already answered", code="already_answered")
+            self._finalize(s, sess, info, rt, body.task_success, "timeout" if self._idle(sess, utcnow()) else "user")
+            repo.insert_end_answer(s, {"session_id": session_id, "task_success": body.task_success,
+                                       "rating": body.rating, "comment": body.comment})
+            repo.update_session(s, sess, answered=True, completion_code=completion_code())
+            out = {"session_id": session_id, "ended": True, "success": sess.success,
+                   "completion_code": sess.completion_code}
         return out
 
     def transcript(self, session_id: str) -> dict:
@@ -576,19 +562,11 @@ class TrialService:
             if sess is None or not self._idle(sess, utcnow()):
                 return False
         rt = self.runtime(cid)
-        try:
-            with self.session_lock(session_id), rt.lock:
-                try:
-                    with self.db.writing(wait=False) as s:
-                        sess = self._load(s, session_id)
-                        if not self._idle(sess, utcnow()):
-                            return False
-                        self._finalize(s, sess, info, rt, None, "timeout")
-                except BaseException:
-                    rt.invalidate()
-                    raise
-        finally:
-            self.db.durable()
+        with self._locked_write(rt, session_id) as (s, _):
+            sess = self._load(s, session_id)
+            if not self._idle(sess, utcnow()):
+                return False
+            self._finalize(s, sess, info, rt, None, "timeout")
         return True
 
     def sweep(self) -> int:
