@@ -197,12 +197,13 @@ def write_report(study: Study, out_dir: Path) -> Path:
                     rows.append((lab, c, kind, a.mean() - b.mean(), t, p, cohens_d(a, b)))
                     pvals.append(p)
             adj = holm(pvals)
-            lines += [f"Difference to `{base}` in success (Welch's t-test per checkpoint, Holm-corrected over this table):", "",
-                      "| condition | dialogues | context | Δ success (pts) | t | p | p (Holm) | Cohen's d |",
-                      "|---|---|---|---|---|---|---|---|"]
-            for (lab, c, kind, diff, t, p, d), pa in zip(rows, adj):
-                lines.append(f"| {lab} | {c} | {kind} | {100 * diff:+.1f} | {t:.2f} | {p:.3g} | {pa:.3g} | {d:.2f} |")
-            lines.append("")
+            if rows:
+                lines += [f"Difference to `{base}` in success (Welch's t-test per checkpoint, Holm-corrected over this table):", "",
+                          "| condition | dialogues | context | Δ success (pts) | t | p | p (Holm) | Cohen's d |",
+                          "|---|---|---|---|---|---|---|---|"]
+                for (lab, c, kind, diff, t, p, d), pa in zip(rows, adj):
+                    lines.append(f"| {lab} | {c} | {kind} | {100 * diff:+.1f} | {t:.2f} | {p:.3g} | {pa:.3g} | {d:.2f} |")
+                lines.append("")
             ref400 = _test_at(rb, 400, "test_success")
             if ref400 is not None:
                 target = ref400.mean()
