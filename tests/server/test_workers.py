@@ -1,0 +1,79 @@
+"""Four uvicorn worker processes on one PostgreSQL database serve one trial: any worker serves any session,
+turns stay in order, and no policy update is lost (updates applied == transitions completed)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import httpx
+import pytest
+
+from conftest import ADMIN, TOKEN
+from test_crash import free_port
+
+pytestmark = pytest.mark.slow
+SCRIPT = ["inform(type=restaurant)", "inform(food=chinese)", "inform(area=north)", "inform(pricerange=cheap)",
+          "request(phone)", "inform(food=italian)", "request(addr)", "thankyou()|bye()"]
+
+
+def test_four_workers_share_sessions_and_lose_no_update(pg_url):
+    port = free_port()
+    env = {**os.environ, "SOCIALDM_DATABASE_URL": pg_url, "SOCIALDM_ADMIN_TOKEN": TOKEN, "SOCIALDM_DEV": "0",
+           "SOCIALDM_RATE_LIMIT_PER_MINUTE": "0"}
+    env.pop("SOCIALDM_TRIAL", None)
+    proc = subprocess.Popen([sys.executable, "-m", "server.cli", "serve", "--port", str(port), "--workers", "4"],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 90
+        while True:
+            try:
+                if httpx.get(f"{base}/healthz", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                pass
+            assert time.monotonic() < deadline, "the 4-worker server did not start"
+            time.sleep(0.3)
+
+        def dialogue(k: int) -> str:
+            # a fresh connection per request, so the kernel spreads them over the workers
+            r = httpx.post(f"{base}/api/v1/sessions", json={"consent_version": "1"}, timeout=30)
+            assert r.status_code == 201, r.text
+            sid = r.json()["session_id"]
+            for i, acts in enumerate(SCRIPT):
+                r = httpx.post(f"{base}/api/v1/sessions/{sid}/turns",
+                               json={"turn_id": f"{k}-{i}", "acts": [{"acts": acts, "score": 0.9}]}, timeout=30)
+                if r.status_code == 409:  # the dialogue has ended
+                    break
+                assert r.status_code == 200, r.text
+                if i % 2 == 0:
+                    httpx.post(f"{base}/api/v1/sessions/{sid}/turns/{r.json()['index']}/appraisal",
+                               json={"feedback_id": f"{k}-{i}", "value": 1 if k % 2 else -1}, timeout=30)
+                if r.json()["ended"]:
+                    break
+            r = httpx.post(f"{base}/api/v1/sessions/{sid}/end", json={"task_success": True, "rating": 4}, timeout=30)
+            assert r.status_code == 200, r.text
+            return sid
+
+        with ThreadPoolExecutor(max_workers=8) as pool:
+            sids = list(pool.map(dialogue, range(16)))
+        conditions = httpx.get(f"{base}/api/v1/admin/conditions", headers=ADMIN, timeout=30).json()
+        learned: dict[str, int] = {}
+        for sid in sids:
+            log = httpx.get(f"{base}/api/v1/admin/sessions/{sid}", headers=ADMIN, timeout=30).json()
+            assert [t["index"] for t in log["turns"]] == list(range(len(log["turns"])))
+            learned[log["condition"]] = learned.get(log["condition"], 0) + sum(t["update_seq"] is not None for t in log["turns"])
+        for c in conditions:
+            if c["learner"] != "expert" and c["name"] in learned:
+                assert c["updates"] == c["policy_version"] == learned[c["name"]] > 0, c
+        assert set(learned) == {"baseline", "social"}  # balanced randomisation reached both conditions
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
