@@ -11,7 +11,8 @@ class Condition:
     """A learning condition of the paper's study (BASELINE, SOCIAL, ...), or a fixed reference policy.
 
     ``cues`` filters the simulated appraisals ("all", "pos", "neg"); ``shaping`` names a shaper variant of
-    ``dm_core.shaping`` and ``shaping_params`` its parameters (e.g. the scale ``lam``).
+    ``dm_core.shaping`` and ``shaping_params`` its parameters (e.g. the scale ``lam``); ``features`` are
+    keyword options of the feature map (e.g. ``score_scale``).
     """
 
     name: str
@@ -21,6 +22,7 @@ class Condition:
     cues: str = "all"
     exploration: dict[str, Any] = field(default_factory=lambda: {"kind": "bonus", "beta": 10.0, "beta0": 1.0})
     ktd: dict[str, Any] = field(default_factory=dict)
+    features: dict[str, Any] = field(default_factory=dict)
 
     @property
     def learns(self) -> bool:

@@ -51,7 +51,8 @@ def make_policy(condition: Condition, domain: Domain) -> Policy:
         return RandomPolicy()
     from dm_core.policy.learned import make_learned_policy
     return make_learned_policy(domain, learner=condition.learner, exploration=condition.exploration,
-                               ktd=condition.ktd or None, score_feature=condition.shaping == "cumulative")
+                               ktd=condition.ktd or None, score_feature=condition.shaping == "cumulative",
+                               **condition.features)
 
 
 def make_shaper(condition: Condition, policy: Policy) -> Any:

@@ -92,7 +92,7 @@ class LearnedPolicy(Policy):
 
 def make_learned_policy(domain: Domain, learner: str = "ktdq", exploration: dict[str, Any] | None = None,
                         ktd: dict[str, Any] | KTDConfig | None = None, frozen: bool = False,
-                        score_feature: bool = False) -> LearnedPolicy:
+                        score_feature: bool = False, score_scale: float = 1.0) -> LearnedPolicy:
     """A fresh learner (θ = 0, P = prior_var·I) on the default summary feature map.
 
     ``score_feature`` adds the dialogue's appraisal sum to ψ(s): needed for the cumulative-potential shaping
@@ -102,6 +102,6 @@ def make_learned_policy(domain: Domain, learner: str = "ktdq", exploration: dict
     if cls is None:
         raise ValueError(f"unknown learner {learner!r} (expected one of {sorted(_LEARNERS)})")
     config = ktd if isinstance(ktd, KTDConfig) else KTDConfig.from_dict(ktd)
-    fm = FeatureMap(score_feature=score_feature)
+    fm = FeatureMap(score_feature=score_feature, score_scale=score_scale)
     return LearnedPolicy(domain, fm, cls(fm.n_actions, fm.n_features, config),
                          make_exploration(exploration or DEFAULT_EXPLORATION), frozen=frozen)

@@ -7,7 +7,7 @@
 - 14 one-hot last-uact (``UACT_TYPES``), 4 one-hot p-status, 7 one-hot h-status;
 - 1 requests pending;
 - 3 one-hot turn buckets, split at ``turn_edges`` (default turns 0–2, 3–7, 8+);
-- with ``score_feature=True``, 1 more: the dialogue's appraisal sum. Shaping with the cumulative potential
+- with ``score_feature=True``, 1 more: the dialogue's appraisal sum times ``score_scale`` (default 1). Shaping with the cumulative potential
   Φ(x) = λ·Σψ (paper §2.12 A) is policy-invariant only when the learner's state x includes that score; the
   shaped optimum is Q*(s,a) − λ·score, which this raw feature represents exactly.
 """
@@ -26,9 +26,11 @@ class FeatureMap:
     """ψ(s) of dimension ``n_features``; Q(s,·) = Θ ψ(s) with Θ = θ.reshape(n_actions, n_features)."""
 
     def __init__(self, actions: Sequence[str] = SUMMARY_ACTIONS, rbf_centres: Sequence[float] = (0.0, 0.5, 1.0),
-                 rbf_sigma: float = 0.3, turn_edges: Sequence[int] = (3, 8), score_feature: bool = False) -> None:
+                 rbf_sigma: float = 0.3, turn_edges: Sequence[int] = (3, 8), score_feature: bool = False,
+                 score_scale: float = 1.0) -> None:
         self.actions = tuple(actions)
         self.score_feature = bool(score_feature)
+        self.score_scale = float(score_scale)
         self.rbf_centres = tuple(float(c) for c in rbf_centres)
         self.rbf_sigma = float(rbf_sigma)
         self.turn_edges = tuple(int(t) for t in turn_edges)
@@ -81,7 +83,7 @@ class FeatureMap:
         psi[self._o_req] = 1.0 if state.requests_pending else 0.0
         psi[self._o_turn + int(np.searchsorted(self.turn_edges, state.turn, side="right"))] = 1.0
         if self.score_feature:
-            psi[self._o_score] = state.appraisal_sum
+            psi[self._o_score] = state.appraisal_sum * self.score_scale
         return psi
 
     def phi(self, state: SummaryState, action: int | str) -> np.ndarray:
@@ -93,10 +95,11 @@ class FeatureMap:
 
     def to_dict(self) -> dict[str, Any]:
         return {"actions": list(self.actions), "rbf_centres": list(self.rbf_centres),
-                "rbf_sigma": self.rbf_sigma, "turn_edges": list(self.turn_edges), "score_feature": self.score_feature}
+                "rbf_sigma": self.rbf_sigma, "turn_edges": list(self.turn_edges), "score_feature": self.score_feature,
+                "score_scale": self.score_scale}
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "FeatureMap":
         return cls(actions=d.get("actions", SUMMARY_ACTIONS), rbf_centres=d.get("rbf_centres", (0.0, 0.5, 1.0)),
                    rbf_sigma=d.get("rbf_sigma", 0.3), turn_edges=d.get("turn_edges", (3, 8)),
-                   score_feature=bool(d.get("score_feature", False)))
+                   score_feature=bool(d.get("score_feature", False)), score_scale=float(d.get("score_scale", 1.0)))
