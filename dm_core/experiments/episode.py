@@ -46,60 +46,43 @@ def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper:
         shaper.reset()
     turn = dialogue.start()
     system_acts = [turn.act]
-    task_return = shaped_return = 0.0
-    pos = neg = updates = 0
     actions = [turn.action]
+    tally = {"task": 0.0, "shaped": 0.0, "pos": 0, "neg": 0, "updates": 0}
+
+    def close(t: Any, nxt: Any, psi: int, reward: float) -> None:
+        """Transition t: to ``nxt``, or terminal when ``nxt`` is None; shaped, learned, tallied."""
+        terminal = nxt is None
+        shaped = reward if shaper is None else shaper.shape(
+            reward, psi, t.features, None if terminal else nxt.features, terminal,
+            t.action_index, None if terminal else nxt.action_index)
+        tally["task"] += reward
+        tally["shaped"] += shaped
+        if learn and policy.update(Transition(
+                features=t.features, action=t.action_index, reward=shaped,
+                next_features=None if terminal else nxt.features, next_mask=None if terminal else nxt.mask,
+                terminal=terminal, next_action=None if terminal else nxt.action_index)):
+            tally["updates"] += 1
+
     while True:
         reply = user.reply(turn.act)
         psi = int(reply.appraisal)
-        pos += psi > 0
-        neg += psi < 0
+        tally["pos"] += psi > 0
+        tally["neg"] += psi < 0
+        if turn.ended:  # the system chose bye: its own transition is the terminal one
+            success = task_success(user.goal, dialogue.domain, system_acts)
+            close(turn, None, psi, TURN_REWARD + SUCCESS_REWARD * success)
+            break
         if psi:
             dialogue.appraise(psi)
         nxt = dialogue.step(acts=reply.nbest)
         system_acts.append(nxt.act)
-        user_ended = nxt.ended and nxt.ended_by in ("user", "limit")
-        terminal = user_ended
-        reward = TURN_REWARD
-        if terminal:
+        if nxt.ended and nxt.ended_by in ("user", "limit"):
             success = nxt.ended_by != "limit" and task_success(user.goal, dialogue.domain, system_acts)
-            reward += SUCCESS_REWARD * success
-        task_return += reward
-        shaped = reward if shaper is None else shaper.shape(
-            reward, psi, turn.features, None if terminal else nxt.features, terminal,
-            turn.action_index, None if terminal else nxt.action_index)
-        shaped_return += shaped
-        if learn and policy.update(Transition(
-                features=turn.features, action=turn.action_index, reward=shaped,
-                next_features=None if terminal else nxt.features, next_mask=None if terminal else nxt.mask,
-                terminal=terminal, next_action=None if terminal else nxt.action_index)):
-            updates += 1
-        if terminal:
+            close(turn, None, psi, TURN_REWARD + SUCCESS_REWARD * success)
             break
+        close(turn, nxt, psi, TURN_REWARD)
         actions.append(nxt.action)
         turn = nxt
-        if nxt.ended:
-            # The system chose bye: its own transition is the terminal one.
-            reply = user.reply(nxt.act)
-            psi = int(reply.appraisal)
-            pos += psi > 0
-            neg += psi < 0
-            success = task_success(user.goal, dialogue.domain, system_acts)
-            reward = TURN_REWARD + SUCCESS_REWARD * success
-            task_return += reward
-            shaped = reward if shaper is None else shaper.shape(
-                reward, psi, nxt.features, None, True, nxt.action_index, None)
-            shaped_return += shaped
-            if learn and policy.update(Transition(
-                    features=nxt.features, action=nxt.action_index, reward=shaped, next_features=None,
-                    next_mask=None, terminal=True, next_action=None)):
-                updates += 1
-            break
-    return EpisodeResult(success=bool(success), task_return=task_return, turns=len(system_acts) - 1,
-                         shaped_return=shaped_return, appraisals_pos=pos, appraisals_neg=neg, updates=updates,
-                         ended_by=dialogue_ended_by(nxt), actions=actions)
-
-
-def dialogue_ended_by(turn: Any) -> str | None:
-    return getattr(turn, "ended_by", None)
-
+    return EpisodeResult(success=bool(success), task_return=tally["task"], turns=len(system_acts) - 1,
+                         shaped_return=tally["shaped"], appraisals_pos=tally["pos"], appraisals_neg=tally["neg"],
+                         updates=tally["updates"], ended_by=dialogue.ended_by, actions=actions)
