@@ -60,7 +60,7 @@ def run_train(args: argparse.Namespace) -> int:
     save_policy(policy, args.out, meta=meta)
     last = results[-100:]
     out = {"out": args.out, "condition": cond.name, "policy_version": getattr(policy, "version", 0),
-           "last_100": _summary(last, 0.0) | {"dialogues_per_s": None},
+           "last_100": _summary(last, 0.0),
            "train_dialogues_per_s": round(len(results) / seconds, 1)}
     _emit(out, args.json)
     return 0
