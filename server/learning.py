@@ -13,7 +13,8 @@ from sqlalchemy.orm import Session
 from dm_core.domain import Domain
 from server import engine, repository as repo
 from server.jsonsafe import clean
-from server.models import Condition, PolicySnapshot, PolicyUpdate
+from server.models import PolicySnapshot, PolicyUpdate
+from server.repository import LockedCondition
 from server.trial import ConditionConfig
 
 log = logging.getLogger("socialdm.server")
@@ -90,11 +91,11 @@ class Learning:
         self.replayed += 1
 
     def append_update(self, s: Session, rt: Runtime, payload: dict, session_id: str, turn_index: int,
-                      cond: Condition | None = None) -> tuple[int, bool]:
+                      cond: LockedCondition | None = None) -> tuple[int, bool]:
         """Learn one transition: lock the condition row (or take the caller's locked row), catch up, update,
         log it as seq = head + 1. The caller commits; if that fails it must ``rt.invalidate()``.
         """
-        cond = cond if cond is not None else repo.get_condition(s, rt.condition_id, lock=True)
+        cond = cond if cond is not None else repo.lock_condition(s, rt.condition_id)
         self.sync(s, rt, cond.head_seq)
         accepted = _safe_update(rt.policy, payload)
         if not accepted:

@@ -32,6 +32,7 @@ from server.jsonsafe import clean
 from server.learning import Learning, Runtime
 from server.metrics import Metrics
 from server.models import Condition, DialogueSession, PolicySnapshot, Trial, utcnow
+from server.repository import LockedCondition, SessionRecord
 from server.schemas import AppraisalCreate, EndCreate, SessionCreate, TurnCreate
 from server.settings import Settings
 from server.trial import ConditionConfig, TrialConfig, check_scenarios
@@ -275,8 +276,9 @@ class TrialService:
             ended=bool(st.ended), policy_version=int(version), latency_ms=(time.perf_counter() - t0) * 1000.0,
             received_at=received, created_at=utcnow())
 
-    def _load(self, s: Session, session_id: str, lock: bool = True) -> DialogueSession:
-        sess = repo.get_session(s, session_id, lock=lock)
+    def _load(self, s: Session, session_id: str, turn_id: str | None = None) -> SessionRecord:
+        """The session for a write, locked (with a turn's ``turn_id``, also its replay index and last rating)."""
+        sess = repo.lock_session(s, session_id, turn_id)
         if sess is None or sess.trial_id != self.trial_id:
             raise NotFound(f"no session {session_id}", code="unknown_session")
         return sess
@@ -304,7 +306,7 @@ class TrialService:
                 self._session_conditions.clear()
             self._session_conditions[session_id] = cid
 
-    def _take_dialogue(self, sess: DialogueSession, rt: Runtime) -> Any:
+    def _take_dialogue(self, s: Session, sess: SessionRecord, rt: Runtime) -> Any:
         """The session's dialogue: this process's live copy if it is at the stored turn, else restored from SQL.
 
         The copy is taken out of the cache while a turn uses it and put back only after the commit.
@@ -313,7 +315,7 @@ class TrialService:
             hit = self._dialogues.pop(sess.id, None)
         if hit is not None and hit[0] == sess.turns and hit[1].policy is rt.policy:
             return hit[1]
-        return engine.restore_dialogue(sess.dialogue_state, self.domain, rt.policy, self.parser)
+        return engine.restore_dialogue(repo.dialogue_state(s, sess.id), self.domain, rt.policy, self.parser)
 
     def _keep_dialogue(self, session_id: str, turns: int, dialogue: Any) -> None:
         if dialogue is None or dialogue.ended:
@@ -324,7 +326,7 @@ class TrialService:
             while len(self._dialogues) > DIALOGUE_CACHE:
                 self._dialogues.popitem(last=False)
 
-    def _idle(self, sess: DialogueSession, now: datetime) -> bool:
+    def _idle(self, sess: SessionRecord | DialogueSession, now: datetime) -> bool:
         return not sess.finalized and now - sess.last_activity_at > timedelta(seconds=self.idle_timeout_s)
 
     def _check_turn_input(self, body: TurnCreate) -> None:
@@ -356,10 +358,9 @@ class TrialService:
         rt = self.runtime(cid)
         expired = False
         with self._locked_write(rt, session_id) as (s, after):
-            sess = self._load(s, session_id)
-            done = repo.turn_reply_by_client_id(s, session_id, body.turn_id)
-            if done is not None:
-                return _reply(done)
+            sess = self._load(s, session_id, body.turn_id)
+            if sess.done_index is not None:
+                return _reply(repo.turn_reply_by_client_id(s, session_id, body.turn_id))
             if sess.expired:
                 raise Gone("the session expired after being idle", {"idle_timeout_s": self.idle_timeout_s})
             if sess.ended or sess.finalized:
@@ -377,7 +378,7 @@ class TrialService:
         self.metrics.latency.labels(info.config.name).observe(time.perf_counter() - t0)
         return reply
 
-    def _step(self, s: Session, sess: DialogueSession, info: ConditionInfo, rt: Runtime, body: TurnCreate, t0: float,
+    def _step(self, s: Session, sess: SessionRecord, info: ConditionInfo, rt: Runtime, body: TurnCreate, t0: float,
               received: datetime) -> tuple[dict, Any]:
         """One turn inside the caller's transaction: the closed appraisal window, observe, choose, respond, learn."""
         index = sess.turns
@@ -386,12 +387,12 @@ class TrialService:
         if self.db.sqlite and cfg.learner != "expert" and cfg.learning:
             # One locked condition read serves both the catch-up and the update (on SQLite the write
             # transaction already excludes other writers, so taking it before the dialogue work costs nothing).
-            cond = repo.get_condition(s, info.id, lock=True)
+            cond = repo.lock_condition(s, info.id)
             self.learning.sync(s, rt, cond.head_seq)
         else:
             self.learning.sync(s, rt)
-        dialogue = self._take_dialogue(sess, rt)
-        appraisal = repo.counted_appraisal(s, sess.id, index - 1)
+        dialogue = self._take_dialogue(s, sess, rt)
+        appraisal = sess.last_appraisal  # read with the session row, under its lock
         if appraisal:
             dialogue.appraise(appraisal)
         try:
@@ -418,9 +419,9 @@ class TrialService:
         repo.update_session(s, sess, **values)
         return _reply(row), dialogue
 
-    def _learn(self, s: Session, sess: DialogueSession, info: ConditionInfo, rt: Runtime, k: int, *, terminal: bool,
+    def _learn(self, s: Session, sess: SessionRecord, info: ConditionInfo, rt: Runtime, k: int, *, terminal: bool,
                success: bool, nxt: dict | None, appraisal: int | None | object = ...,
-               cond: Condition | None = None) -> float | None:
+               cond: LockedCondition | None = None) -> float | None:
         """Complete transition k (system turn k's state and action) and give it to the condition's learner.
 
         Reads only the few columns of the session's earlier turns that the shaper replays; returns the task
@@ -450,7 +451,7 @@ class TrialService:
                                   "appraisal": appraisal}
         learns = info.config.learner != "expert" and info.config.learning
         if learns and cond is None:
-            cond = repo.get_condition(s, info.id, lock=True)
+            cond = repo.lock_condition(s, info.id)
         elif not learns:
             cond = None
         if cond is not None and not cond.frozen:
@@ -463,7 +464,7 @@ class TrialService:
         repo.set_turn_outcome(s, sess.id, k, values)
         return reward
 
-    def _finalize(self, s: Session, sess: DialogueSession, info: ConditionInfo, rt: Runtime, answer: bool | None,
+    def _finalize(self, s: Session, sess: SessionRecord, info: ConditionInfo, rt: Runtime, answer: bool | None,
                   reason: str) -> None:
         """End the dialogue for good: judge success and learn the terminal transition (idempotent)."""
         if sess.finalized:
@@ -538,7 +539,9 @@ class TrialService:
         cid = self._condition_of(session_id)
         self.expire_if_idle(session_id, cid)
         with self.db.read.begin() as s:
-            sess = self._load(s, session_id, lock=False)
+            sess = repo.get_session(s, session_id)
+            if sess is None or sess.trial_id != self.trial_id:
+                raise NotFound(f"no session {session_id}", code="unknown_session")
             turns = repo.turns_of(s, session_id)
             last: dict[int, int] = {}
             for a in repo.appraisals_of(s, session_id):
