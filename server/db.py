@@ -12,6 +12,7 @@ from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 
 READONLY = "socialdm_readonly"
+DBAPI = "socialdm_dbapi"  # Session.info key: (dialect, DBAPI connection) of the SQLite group transaction
 
 
 def normalise_url(url: str) -> str:
@@ -125,25 +126,38 @@ class _GroupCommit:
 
     @contextmanager
     def unit(self) -> Iterator[tuple[Session, int]]:
+        """One request's writes: a savepoint of the group transaction, on the DBAPI connection.
+
+        The savepoint is plain SQL (SQLAlchemy's nested transaction costs ~30 times more); ORM changes of the
+        unit are flushed before its release, and a failed unit also forgets the ORM objects of the group
+        (their rows may be gone). The session's ``info[DBAPI]`` lets the repository run its prebuilt
+        statements on the connection directly.
+        """
         with self.lock:
             if self.session is None:
-                self.session = self.db.write()
-                self.session.begin()
+                s = self.db.write()
+                try:
+                    conn = s.connection()  # BEGIN IMMEDIATE
+                    s.info[DBAPI] = (conn.dialect, conn.connection.dbapi_connection)
+                except BaseException:
+                    s.rollback()
+                    s.close()
+                    raise
+                self.session = s
+            s = self.session
+            raw = s.info[DBAPI][1]
+            raw.execute("SAVEPOINT unit")
             try:
-                nested = self.session.begin_nested()
-            except BaseException:
-                self.session.rollback()
-                self.session.close()
-                self.session = None
-                raise
-            try:
-                yield self.session, self.epoch
-                nested.commit()
+                yield s, self.epoch
+                s.flush()
+                raw.execute("RELEASE unit")
             except BaseException:
                 try:
-                    nested.rollback()
+                    raw.execute("ROLLBACK TO unit")
+                    raw.execute("RELEASE unit")
                 except Exception:
                     pass
+                s.expunge_all()
                 raise
             finally:
                 with self.cv:

@@ -19,6 +19,7 @@ from sqlalchemy.orm import Session
 from sqlalchemy.orm.attributes import set_committed_value
 from sqlalchemy.sql.dml import Insert
 
+from server.db import DBAPI
 from server.models import (Appraisal, Condition, ConsentRecord, DialogueSession, EndAnswer, Participant,
                            PolicySnapshot, PolicyUpdate, Trial, Turn)
 
@@ -69,17 +70,23 @@ class _Fast:
             for key, make in self._defaults:
                 if key not in params:
                     params[key] = make()
-        conn = s.connection()
-        dialect = conn.dialect
+        held = s.info.get(DBAPI)
+        if held is None:
+            conn = s.connection()
+            dialect, raw = conn.dialect, None
+        else:
+            dialect, raw = held
         if dialect.name != "sqlite" or dialect.paramstyle != "qmark":
             return None
+        if raw is None:
+            raw = conn.connection.dbapi_connection
         sql, binds, out = self._plan(dialect, tuple(params))
         args = []
         for name, proc, bp in binds:
             v = params[name] if name in params else bp.effective_value
             args.append(v if proc is None else proc(v))
         try:
-            cur = conn.connection.dbapi_connection.execute(sql, args)
+            cur = raw.execute(sql, args)
         except dialect.loaded_dbapi.Error as e:
             raise DBAPIError.instance(sql, args, e, dialect.loaded_dbapi.Error, dialect=dialect) from e
         return cur, out
