@@ -17,7 +17,7 @@ from dm_core import acts
 from dm_core.domain import Domain
 from dm_core.policy.base import Decision, Policy, rule_candidates
 from dm_core.summary import (
-    SUMMARY_ACTIONS, FeatureMap, SummaryState, action_index, action_mask, master_act, summarise,
+    SUMMARY_ACTIONS, FeatureMap, SummaryState, action_index, action_mask, check_bye_rule, master_act, summarise,
 )
 
 BYE_MASS = 0.5
@@ -92,7 +92,7 @@ class Dialogue:
 
     def __init__(self, domain: Domain, policy: Policy, *, parser: Any = None, nlg: Any = None,
                  belief_config: Any = None, max_turns: int = 30, rng: np.random.Generator | None = None,
-                 explore: bool = True) -> None:
+                 explore: bool = True, bye_rule: str = "strict") -> None:
         from dm_core.belief import HISBelief
 
         self.domain = domain
@@ -112,6 +112,7 @@ class Dialogue:
         self.belief = HISBelief(domain, belief_config)
         self.max_turns = int(max_turns)
         self.explore = bool(explore)
+        self.bye_rule = check_bye_rule(bye_rule)
         self.feature_map: FeatureMap = getattr(policy, "feature_map", None) or FeatureMap()
         self.turn_index = -1
         self.appraisal_sum = 0.0
@@ -186,7 +187,7 @@ class Dialogue:
         nbest = self._user_nbest(text, asr, acts)
         self.belief.update(None, nbest)
         state = self._summarise()
-        mask = action_mask(state, self.belief, self.domain)
+        mask = action_mask(state, self.belief, self.domain, self.bye_rule)
         user_bye = sum(p for a, p in nbest if "bye" in acts_types(a)) >= BYE_MASS
         if user_bye:
             mask = np.zeros_like(mask)
@@ -240,6 +241,7 @@ class Dialogue:
             raise RuntimeError("cannot save between observe() and respond()")
         return {"version": 1, "domain": self.domain.key, "belief": self.belief.to_dict(),
                 "turn_index": self.turn_index, "appraisal_sum": self.appraisal_sum, "max_turns": self.max_turns, "explore": self.explore,
+                "bye_rule": self.bye_rule,
                 "last_turn": self.last_turn.to_dict() if self.last_turn else None,
                 "ended": self.ended, "ended_by": self.ended_by, "rng": _rng_state(self.rng)}
 
@@ -252,7 +254,8 @@ class Dialogue:
         if d.get("domain") not in (None, domain.key):
             raise ValueError(f"session is for domain {d.get('domain')!r}, not {domain.key!r}")
         dlg = cls(domain, policy, parser=parser, nlg=nlg, belief_config=belief_config,
-                  max_turns=d.get("max_turns", 30), rng=_rng_from_state(d["rng"]), explore=d.get("explore", True))
+                  max_turns=d.get("max_turns", 30), rng=_rng_from_state(d["rng"]), explore=d.get("explore", True),
+                  bye_rule=d.get("bye_rule", "strict"))
         dlg.belief = HISBelief.from_dict(domain, d["belief"])
         dlg.turn_index = int(d["turn_index"])
         dlg.appraisal_sum = float(d.get("appraisal_sum", 0.0))

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from dm_core.experiments.conditions import Condition, get_condition
+from dm_core.summary import check_bye_rule
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 USER_KEYS = ("profile", "error_rate", "nbest", "p_flip", "coverage")
@@ -48,6 +49,7 @@ class Study:
     test_every: int = 100
     test_dialogues: int = 200
     max_turns: int = 30
+    bye_rule: str = "strict"
     conditions: list[Condition] = field(default_factory=list)
     labels: list[str] = field(default_factory=list)
     grid: dict[str, list[Any]] = field(default_factory=dict)
@@ -130,9 +132,10 @@ def load_study(name_or_path: str, *, seeds: int | None = None, dialogues: int | 
     path = find_config(name_or_path)
     raw = tomllib.loads(path.read_text())
     study = Study(name=raw.get("name", path.stem), source=str(path))
-    for key in ("domain", "description", "dialogues", "seeds", "seed_base", "block", "compare_to", "max_turns"):
+    for key in ("domain", "description", "dialogues", "seeds", "seed_base", "block", "compare_to", "max_turns", "bye_rule"):
         if key in raw:
             setattr(study, key, raw[key])
+    check_bye_rule(study.bye_rule)
     if "checkpoints" in raw:
         study.checkpoints = tuple(raw["checkpoints"])
     study.user = {**study.user, **raw.get("user", {})}

@@ -73,19 +73,20 @@ def make_user(domain: Domain, params: dict[str, Any], cues: str, rng: np.random.
 
 
 def evaluate(policy: Policy, domain: Domain, params: dict[str, Any], n: int, rng_entropy: list[int],
-             max_turns: int = 30) -> list[EpisodeResult]:
+             max_turns: int = 30, bye_rule: str = "strict") -> list[EpisodeResult]:
     """Greedy test dialogues: no learning, no exploration, a user stream of their own."""
     user = make_user(domain, params, "all", np.random.default_rng(rng_entropy + [1]))
     drng = np.random.default_rng(rng_entropy + [2])
     out = []
     for _ in range(n):
-        dlg = Dialogue(domain, policy, rng=drng, explore=False, max_turns=max_turns)
+        dlg = Dialogue(domain, policy, rng=drng, explore=False, max_turns=max_turns, bye_rule=bye_rule)
         out.append(run_episode(dlg, user, policy, None, learn=False))
     return out
 
 
 def train(policy: Policy, domain: Domain, condition: Condition, params: dict[str, Any], dialogues: int,
-          seed_entropy: list[int], *, max_turns: int = 30, switch: dict[str, Any] | None = None,
+          seed_entropy: list[int], *, max_turns: int = 30, bye_rule: str = "strict",
+          switch: dict[str, Any] | None = None,
           on_dialogue: Callable[[int, EpisodeResult], None] | None = None,
           on_checkpoint: Callable[[int], None] | None = None, checkpoint_every: int = 0) -> list[EpisodeResult]:
     """Train ``policy`` online for ``dialogues`` simulated dialogues under ``condition``."""
@@ -98,7 +99,7 @@ def train(policy: Policy, domain: Domain, condition: Condition, params: dict[str
     for i in range(1, dialogues + 1):
         if switch and i == int(switch["after"]) + 1:
             user.set_profile(switch["profile"])
-        dlg = Dialogue(domain, policy, rng=drng, explore=True, max_turns=max_turns)
+        dlg = Dialogue(domain, policy, rng=drng, explore=True, max_turns=max_turns, bye_rule=bye_rule)
         res = run_episode(dlg, user, policy, shaper, learn=condition.learns)
         results.append(res)
         if on_dialogue:
@@ -128,13 +129,14 @@ def run_unit(unit: Unit, out_dir: str) -> dict[str, Any]:
         test_params = dict(params)
         if study.switch and i > int(study.switch["after"]):
             test_params["profile"] = study.switch["profile"]
-        res = evaluate(policy, domain, test_params, study.test_dialogues, unit.stream("test", i), study.max_turns)
+        res = evaluate(policy, domain, test_params, study.test_dialogues, unit.stream("test", i), study.max_turns,
+                       study.bye_rule)
         test_rows.append({"dialogue": i, "test_success": float(np.mean([r.success for r in res])),
                           "test_return": float(np.mean([r.task_return for r in res])),
                           "test_turns": float(np.mean([r.turns for r in res]))})
 
     train(policy, domain, cond, params, study.dialogues, unit.stream("train", unit.label), max_turns=study.max_turns,
-          switch=study.switch, on_dialogue=on_dialogue, on_checkpoint=on_checkpoint,
+          bye_rule=study.bye_rule, switch=study.switch, on_dialogue=on_dialogue, on_checkpoint=on_checkpoint,
           checkpoint_every=study.test_every if study.test_dialogues else 0)
     elapsed = time.perf_counter() - started
     _write_csv(out / f"{unit.id}.csv", LEARN_FIELDS, learn_rows)

@@ -92,7 +92,7 @@ class LearnedPolicy(Policy):
 
 def make_learned_policy(domain: Domain, learner: str = "ktdq", exploration: dict[str, Any] | None = None,
                         ktd: dict[str, Any] | KTDConfig | None = None, frozen: bool = False,
-                        score_feature: bool = False, score_scale: float = 1.0) -> LearnedPolicy:
+                        score_feature: bool = False, score_scale: float = 0.2) -> LearnedPolicy:
     """A fresh learner (θ = 0, P = prior_var·I) on the default summary feature map.
 
     ``score_feature`` adds the dialogue's appraisal sum to ψ(s): needed for the cumulative-potential shaping

@@ -156,6 +156,14 @@ def cue_explicit_confirm(acts: Sequence[Act], text: str, ctx: CueContext) -> flo
     return float(confirms and not cue_caught_error(acts, text, ctx))
 
 
+def cue_confirm_told(acts: Sequence[Act], text: str, ctx: CueContext) -> float:
+    return float(any(s in ctx.told for s, _ in _confirmed(acts)))
+
+
+def cue_unchecked_offer(acts: Sequence[Act], text: str, ctx: CueContext) -> float:
+    return float(bool(_offers(acts)) and any(s not in ctx.grounded for s in ctx.told if s in ctx.constraints))
+
+
 def cue_long_dialogue(acts: Sequence[Act], text: str, ctx: CueContext) -> float:
     return float(ctx.turn > ctx.long_after)
 
@@ -171,6 +179,8 @@ DETECTORS: dict[str, Detector] = {
     "caught_error": cue_caught_error,
     "explicit_confirm": cue_explicit_confirm,
     "long_dialogue": cue_long_dialogue,
+    "confirm_told": cue_confirm_told,
+    "unchecked_offer": cue_unchecked_offer,
 }
 
 

@@ -15,6 +15,8 @@ Mask rules (True = allowed):
   before that makes no sense, and without the rule an untrained learner can settle on hanging up (an early
   −1 beats a long failure): with bye allowed right after any offer, 2 of 20 TownInfo baseline seeds were
   still stuck on offer-then-bye at 200 dialogues; with this rule none were (20 seeds, 15% error).
+  This is ``bye_rule="strict"``; ``"offered"`` allows bye once anything has been offered, and ``"always"``
+  at every turn (looser action sets, under which a learner must find out for itself when to close).
 """
 
 from __future__ import annotations
@@ -53,9 +55,28 @@ def select_slot(h1: Any, h2: Any) -> str | None:
 
 
 BYE_ANYWAY_TURN = 12
+BYE_RULES = ("strict", "offered", "always")
 
 
-def action_mask(state: Any, belief: Any, domain: Domain) -> np.ndarray:
+def check_bye_rule(rule: str) -> str:
+    """``rule`` if it is one of BYE_RULES, else ValueError."""
+    if rule not in BYE_RULES:
+        raise ValueError(f"unknown bye rule {rule!r}; expected one of {BYE_RULES}")
+    return rule
+
+
+def _bye_allowed(state: Any, belief: Any, rule: str) -> bool:
+    if rule == "always":
+        return True
+    strict = (state.h_status in ("accepted", "completed", "notfound") or state.last_uact in ("bye", "thankyou")
+              or state.turn >= BYE_ANYWAY_TURN)
+    if rule == "offered":
+        return strict or bool(belief.offered) or bool(belief.offered_history)
+    check_bye_rule(rule)
+    return strict
+
+
+def action_mask(state: Any, belief: Any, domain: Domain, bye_rule: str = "strict") -> np.ndarray:
     """Boolean mask over SUMMARY_ACTIONS (see the module docstring for the rules)."""
     h1, h2 = top_two(belief)
     unfilled = bool(unfilled_slots(goal_of(h1, domain), domain))
@@ -71,8 +92,7 @@ def action_mask(state: Any, belief: Any, domain: Domain) -> np.ndarray:
         "offeralt": bool(belief.offered) or bool(belief.offered_history),
         "inform": focus and bool(pending_requests(belief)),
         "reqmore": focus,
-        "bye": (state.h_status in ("accepted", "completed", "notfound") or state.last_uact in ("bye", "thankyou")
-                or state.turn >= BYE_ANYWAY_TURN),
+        "bye": _bye_allowed(state, belief, bye_rule),
     }
     mask = np.array([allowed[a] for a in SUMMARY_ACTIONS], dtype=bool)
     if not mask.any():

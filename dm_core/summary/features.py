@@ -7,9 +7,11 @@
 - 14 one-hot last-uact (``UACT_TYPES``), 4 one-hot p-status, 7 one-hot h-status;
 - 1 requests pending;
 - 3 one-hot turn buckets, split at ``turn_edges`` (default turns 0–2, 3–7, 8+);
-- with ``score_feature=True``, 1 more: the dialogue's appraisal sum times ``score_scale`` (default 1). Shaping with the cumulative potential
-  Φ(x) = λ·Σψ (paper §2.12 A) is policy-invariant only when the learner's state x includes that score; the
-  shaped optimum is Q*(s,a) − λ·score, which this raw feature represents exactly.
+- with ``score_feature=True``, 1 more: the dialogue's appraisal sum times ``score_scale``. Shaping with the
+  cumulative potential Φ(x) = λ·Σψ (paper §2.12 A) is policy-invariant only when the learner's state x
+  includes that score; the shaped optimum is Q*(s,a) − λ·score, which a scaled feature represents exactly
+  too. The default scale 0.2 brings a dialogue's typical score (within ±5) to the [−1, 1] range of the other
+  features; unscaled, its prior variance dominates and some seeds linger on poor policies (docs/results.md).
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ class FeatureMap:
 
     def __init__(self, actions: Sequence[str] = SUMMARY_ACTIONS, rbf_centres: Sequence[float] = (0.0, 0.5, 1.0),
                  rbf_sigma: float = 0.3, turn_edges: Sequence[int] = (3, 8), score_feature: bool = False,
-                 score_scale: float = 1.0) -> None:
+                 score_scale: float = 0.2) -> None:
         self.actions = tuple(actions)
         self.score_feature = bool(score_feature)
         self.score_scale = float(score_scale)

@@ -185,3 +185,14 @@ def test_restore_mid_dialogue_gives_the_same_next_turn(towninfo, policy):
     assert [t.to_dict() for t in again] == [t.to_dict() for t in rest]
     with pytest.raises(ValueError):
         Dialogue.from_dict(dict(saved, domain="camrestaurants"), towninfo, policy)
+
+
+def test_the_bye_rule_shapes_the_mask_and_survives_a_restore(towninfo):
+    strict, _ = _run(towninfo, ["I need a hotel"], policy=ExpertPolicy())
+    loose, _ = _run(towninfo, ["I need a hotel"], policy=ExpertPolicy(), bye_rule="always")
+    bye = SUMMARY_ACTIONS.index("bye")
+    assert not strict.last_turn.mask[bye] and loose.last_turn.mask[bye]
+    restored = Dialogue.from_dict(json.loads(json.dumps(loose.to_dict())), towninfo, ExpertPolicy())
+    assert restored.bye_rule == "always"
+    with pytest.raises(ValueError, match="bye rule"):
+        Dialogue(towninfo, ExpertPolicy(), bye_rule="sometimes")

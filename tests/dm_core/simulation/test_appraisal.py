@@ -159,3 +159,17 @@ def test_cue_table_and_score(tmp_path):
         load_cues(bad)
     with pytest.raises(ValueError):
         AppraisalConfig(cues="sideways")
+
+
+def test_the_careful_user_wants_what_they_said_checked_before_an_offer(towninfo, setting):
+    venue, goal, _ = setting
+    avg, careful = _user(towninfo, goal), _user(towninfo, goal, "careful")
+    for u in (avg, careful):
+        u.respond("request(area)")
+    assert _say(avg, offer_act(venue, [])) == (1, {"good_offer"})
+    assert _say(careful, offer_act(venue, [])) == (0, {"good_offer", "unchecked_offer"})
+    careful = _user(towninfo, goal, "careful")
+    careful.respond("request(area)")
+    assert _say(careful, f"confirm(area={venue['area']})") == (1, {"confirm_told"})
+    assert careful.told <= careful.grounded
+    assert _say(careful, offer_act(venue, [])) == (1, {"good_offer"})

@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from dm_core.belief import HISBelief
 from dm_core.summary import SUMMARY_ACTIONS, action_index, action_mask, summarise
@@ -85,3 +86,20 @@ def test_bye_waits_for_a_taken_offer_a_goodbye_or_no_match(towninfo, driven):
     b.observe_system_act(OFFER)
     b.update(None, [("request(phone)", 0.9)])
     assert "bye" in _allowed(b, towninfo)
+
+
+def test_looser_bye_rules_allow_closing_earlier(towninfo, driven):
+    def bye_ok(b, rule):
+        return bool(action_mask(summarise(b, towninfo), b, towninfo, rule)[action_index("bye")])
+
+    b = driven(towninfo, SOUTH_CHINESE[:1])
+    assert [bye_ok(b, r) for r in ("strict", "offered", "always")] == [False, False, True]
+    b.observe_system_act(OFFER)
+    b.update(None, [("null()", 0.9)])
+    assert [bye_ok(b, r) for r in ("strict", "offered", "always")] == [False, True, True]
+
+
+def test_an_unknown_bye_rule_is_refused(towninfo):
+    b = HISBelief(towninfo)
+    with pytest.raises(ValueError, match="bye rule"):
+        action_mask(summarise(b, towninfo), b, towninfo, "never")
