@@ -13,18 +13,56 @@ _PLAIN = (str, int, bool, type(None))
 def clean(x: Any) -> Any:
     """A copy of ``x`` that every JSON column (SQLite JSON, PostgreSQL JSONB) accepts.
 
-    Dispatches on the exact type first: this runs over every stored turn and dialogue state.
+    Dispatches on the exact type first, and the containers handle their plain leaves inline: this runs over
+    every stored turn and dialogue state (~1000 values a turn).
     """
     t = type(x)
     if t in _PLAIN:
         return x
     if t is float:
-        return x if math.isfinite(x) else None
+        return x if x - x == 0.0 else None  # inf - inf and nan - nan are nan
     if t is dict:
-        return {k if type(k) is str else str(k): clean(v) for k, v in x.items()}
+        return _dict(x)
     if t is list or t is tuple:
-        return [clean(v) for v in x]
+        return _list(x)
     return _other(x)
+
+
+def _dict(x: dict) -> dict:
+    out = {}
+    for k, v in x.items():
+        if type(k) is not str:
+            k = str(k)
+        t = type(v)
+        if t is float:
+            out[k] = v if v - v == 0.0 else None
+        elif t in _PLAIN:
+            out[k] = v
+        elif t is dict:
+            out[k] = _dict(v)
+        elif t is list or t is tuple:
+            out[k] = _list(v)
+        else:
+            out[k] = _other(v)
+    return out
+
+
+def _list(x: list | tuple) -> list:
+    out = []
+    add = out.append
+    for v in x:
+        t = type(v)
+        if t is float:
+            add(v if v - v == 0.0 else None)
+        elif t in _PLAIN:
+            add(v)
+        elif t is dict:
+            add(_dict(v))
+        elif t is list or t is tuple:
+            add(_list(v))
+        else:
+            add(_other(v))
+    return out
 
 
 def _other(x: Any) -> Any:

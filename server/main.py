@@ -43,5 +43,6 @@ def run_serve(args: argparse.Namespace) -> int:
 
     print(f"socialdm: serving on http://{args.host}:{args.port}/ (admin at /admin)", flush=True)
     uvicorn.run("server.main:app_factory", factory=True, host=args.host, port=int(args.port),
-                workers=max(1, int(args.workers)), proxy_headers=True, log_level="info")
+                workers=max(1, int(args.workers)), proxy_headers=True, log_level="info",
+                access_log=bool(getattr(args, "access_log", False)))
     return 0
