@@ -41,8 +41,10 @@ def test_the_counted_rating_of_each_turn_enters_the_next_state(client):
         expected.append(total)
     log = session_log(client, sid)
     assert scores(log)[1:] == expected
+    svc = client.app.state.trials
+    scale = svc.runtime(svc.conditions["social"].id).policy.feature_map.score_scale  # the feature is sum * scale
     for f, score in zip(features(client, sid)[1:], expected):
-        assert f[-1] == score
+        assert f[-1] == pytest.approx(score * scale)
 
 
 def test_baseline_states_have_no_score_feature(client):
