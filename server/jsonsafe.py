@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any
 
 import numpy as np
+
+try:
+    import orjson
+except ImportError:  # optional (the server extra installs it): json.dumps does the same, ~5-10x slower
+    orjson = None
 
 _PLAIN = (str, int, bool, type(None))
 
@@ -86,3 +92,24 @@ def _other(x: Any) -> Any:
     if hasattr(x, "to_dict"):
         return clean(x.to_dict())
     return str(x)
+
+
+def dumps(obj: Any) -> str:
+    """JSON text of a value for a JSON column: orjson where it can encode it, else the json module.
+
+    The text parses back to the same values as ``json.dumps``'s (floats round-trip exactly in both). What orjson
+    refuses (integers beyond 64 bits, such as a generator's state) is encoded by json, member by member, so the
+    rest of a large dialogue state still goes through orjson.
+    """
+    if orjson is None:
+        return json.dumps(obj)
+    try:
+        return orjson.dumps(obj, option=orjson.OPT_NON_STR_KEYS).decode()
+    except TypeError:
+        pass
+    t = type(obj)
+    if t is dict and all(type(k) is str for k in obj):
+        return "{" + ",".join(json.dumps(k) + ":" + dumps(v) for k, v in obj.items()) + "}"
+    if t is list or t is tuple:
+        return "[" + ",".join(dumps(v) for v in obj) + "]"
+    return json.dumps(obj)
