@@ -219,13 +219,19 @@ def write_report(study: Study, out_dir: Path) -> Path:
             lines += [f"After the switch to profile `{study.switch['profile']}` at dialogue {after}: dialogues until "
                       f"the {study.block}-dialogue block mean is back within 10% of its level over the 100 dialogues "
                       "before the switch, and the mean over the last 200 dialogues (objective = task return + "
-                      "appraisal score):", "",
-                      "| condition | recovery (objective) | recovery (success) | objective, last 200 | success, last 200 |",
-                      "|---|---|---|---|---|"]
+                      "appraisal score); the objective over the 200 dialogues right after the switch measures how "
+                      f"fast a learner adapts (p: Welch's test against `{base}`):", "",
+                      "| condition | recovery (objective) | recovery (success) | objective, 200 after the switch (p) "
+                      "| objective, last 200 | success, last 200 |",
+                      "|---|---|---|---|---|---|"]
+            ref = runs.get((setting.key, base)) if base else None
             for lab in present:
                 r = runs[(setting.key, lab)]
                 ro, rs = _recovery(study, objective(r)), _recovery(study, r.learn["success"])
+                adapt = _window(objective(r), after + 200, 200)
+                p = "" if ref is None or lab == base else f" ({welch(adapt, _window(objective(ref), after + 200, 200))[1]:.3g})"
                 lines.append(f"| {lab} | {ro[0]:.0f} ± {ro[1]:.0f} | {rs[0]:.0f} ± {rs[1]:.0f} | "
+                             f"{_fmt(*mean_ci(adapt))}{p} | "
                              f"{_fmt(*mean_ci(_window(objective(r), study.dialogues, 200)))} | "
                              f"{_fmt(*mean_ci(_window(r.learn['success'], study.dialogues, 200)), pct=True)} |")
             lines.append("")
