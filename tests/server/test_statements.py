@@ -1,0 +1,37 @@
+"""How many SQL statements a turn and an appraisal send to SQLite (a guard against N+1 regressions)."""
+
+from __future__ import annotations
+
+from conftest import rate, say, start
+
+
+def _traced(client) -> list[str]:
+    """Every statement SQLite runs on the app's connections from now on (the pool is reopened to trace it)."""
+    seen: list[str] = []
+    db = client.app.state.trials.db
+    db.durable()
+    db.engine.pool.dispose()
+    from sqlalchemy import event
+
+    @event.listens_for(db.engine, "connect")
+    def _trace(dbapi_conn, _record) -> None:
+        dbapi_conn.set_trace_callback(seen.append)
+
+    return seen
+
+
+def test_a_learning_turn_is_ten_statements_plus_its_group_commit(client):
+    sid = start(client, condition="social")["session_id"]
+    assert say(client, sid, "t0", acts="inform(type=restaurant,food=chinese,pricerange=cheap)").status_code == 200
+    seen = _traced(client)
+    assert rate(client, sid, 1, "f1", 1).status_code == 200
+    n_appraisal = len(seen)
+    assert say(client, sid, "t1", acts="inform(area=north)").status_code == 200
+    turn = [s.split()[0].upper() for s in seen[n_appraisal:]]
+    # the group's BEGIN IMMEDIATE and COMMIT (shared by every request of a group under load), the request's savepoint
+    # and release, one locked read of the session (with its replayed turn_id and counted rating), the condition's
+    # head, the turn history, the log entry, the new head, the completed turn's outcome, the new turn, the session
+    assert turn.count("BEGIN") == 1 and turn.count("COMMIT") == 1 and turn.count("SAVEPOINT") == 1
+    assert turn.count("SELECT") == 3 and turn.count("INSERT") == 2 and turn.count("UPDATE") == 3
+    assert len(turn) == 12, turn
+    assert len(seen[:n_appraisal]) <= 11, seen[:n_appraisal]
