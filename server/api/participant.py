@@ -1,15 +1,15 @@
 """Participant / front-end routes (docs/api.md).
 
-Async handlers that run the service call in the threadpool: one thread hop per request (a sync handler
-costs three: its dependency, its body and the validation of its reply).
+Async handlers that run the service call in the service thread pool: one thread hop per request (a sync
+handler costs three: its dependency, its body and the validation of its reply). The hot routes take the
+service from the request instead of a dependency.
 """
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Path
-from starlette.concurrency import run_in_threadpool
+from fastapi import APIRouter, Path, Request
 
-from server.api.deps import Trials
+from server.api.deps import Trials, in_thread, trials_of
 from server.schemas import AppraisalCreate, EndCreate, SessionCreate, TurnCreate
 
 router = APIRouter(prefix="/api/v1", tags=["participant"])
@@ -22,26 +22,26 @@ async def get_trial(trials: Trials) -> dict:
 
 
 @router.post("/sessions", status_code=201)
-async def create_session(body: SessionCreate, trials: Trials) -> dict:
-    return await run_in_threadpool(trials.create_session, body)
+async def create_session(body: SessionCreate, request: Request) -> dict:
+    return await in_thread(trials_of(request).create_session, body)
 
 
 @router.post("/sessions/{session_id}/turns")
-async def take_turn(body: TurnCreate, trials: Trials, session_id: str = SessionId) -> dict:
-    return await run_in_threadpool(trials.take_turn, session_id, body)
+async def take_turn(body: TurnCreate, request: Request, session_id: str = SessionId) -> dict:
+    return await in_thread(trials_of(request).take_turn, session_id, body)
 
 
 @router.post("/sessions/{session_id}/turns/{index}/appraisal")
-async def appraise(body: AppraisalCreate, trials: Trials, index: int = Path(ge=0, le=100000),
+async def appraise(body: AppraisalCreate, request: Request, index: int = Path(ge=0, le=100000),
                    session_id: str = SessionId) -> dict:
-    return await run_in_threadpool(trials.appraise, session_id, index, body)
+    return await in_thread(trials_of(request).appraise, session_id, index, body)
 
 
 @router.post("/sessions/{session_id}/end")
-async def end_session(trials: Trials, body: EndCreate | None = None, session_id: str = SessionId) -> dict:
-    return await run_in_threadpool(trials.end, session_id, body or EndCreate())
+async def end_session(request: Request, body: EndCreate | None = None, session_id: str = SessionId) -> dict:
+    return await in_thread(trials_of(request).end, session_id, body or EndCreate())
 
 
 @router.get("/sessions/{session_id}")
 async def get_session(trials: Trials, session_id: str = SessionId) -> dict:
-    return await run_in_threadpool(trials.transcript, session_id)
+    return await in_thread(trials.transcript, session_id)
