@@ -242,11 +242,12 @@ class TrialService:
             first = dialogue.start()
             now = utcnow()
             scenario_json = scenario.model_dump(mode="json") if scenario else None
+            saved = clean(dialogue.to_dict())
             repo.insert_session(s, dict(
                 id=session_id, trial_id=self.trial_id, condition_id=info.id, participant_id=participant_id,
                 scenario_id=scenario.id if scenario else None, scenario=scenario_json, seed=seed,
-                dialogue_state=clean(dialogue.to_dict()), turns=1, started_at=now, last_activity_at=now))
-            repo.insert_turn(s, self._turn_row(session_id, 0, None, None, first, rt.seq, t0, now))
+                dialogue_state=saved, turns=1, started_at=now, last_activity_at=now))
+            repo.insert_turn(s, self._turn_row(session_id, 0, None, None, first, rt.seq, t0, now, saved))
         self._remember_condition(session_id, info.id)
         self._keep_dialogue(session_id, 1, dialogue)
         self.metrics.sessions.labels(name).inc()
@@ -255,24 +256,23 @@ class TrialService:
                 "ended": bool(first.ended)}
 
     def _turn_row(self, session_id: str, index: int, body: TurnCreate | None, decision: Any, st: Any, version: int,
-                  t0: float, received: datetime) -> dict[str, Any]:
-        """The values of a new turn row."""
-        state = getattr(st, "state", None)
+                  t0: float, received: datetime, saved: dict) -> dict[str, Any]:
+        """The values of a new turn row; its JSON columns come from ``saved``, the cleaned dialogue state, whose
+        ``last_turn`` is this system turn (cleaning it a second time costs ~0.2 ms a turn)."""
+        last = saved["last_turn"]
         user_nbest = None
         if body is not None and body.nbest is not None:
             user_nbest = [h.model_dump() for h in body.nbest]
         elif body is not None and body.acts is not None:
             user_nbest = [h.model_dump() for h in body.acts]
-        candidates = decision.candidates if decision is not None else getattr(st, "candidates", None)
         explored = decision.explored if decision is not None else None
         return dict(
             session_id=session_id, index=index, turn_id=body.turn_id if body else None,
             input_kind=body.kind if body else None, user_text=body.text if body else None,
-            user_nbest=clean(user_nbest), parsed_acts=clean(getattr(st, "user_nbest", None)),
-            belief=clean(getattr(st, "belief", None)), summary_state=clean(state),
-            features=clean(getattr(st, "features", None)), mask=clean(getattr(st, "mask", None)),
+            user_nbest=clean(user_nbest), parsed_acts=last["user_nbest"], belief=last["belief"],
+            summary_state=last["state"], features=last["features"], mask=last["mask"],
             action=getattr(st, "action", None), action_index=getattr(st, "action_index", None),
-            explored=explored, candidates=clean(candidates), system_act=st.act, system_text=st.text,
+            explored=explored, candidates=last["candidates"], system_act=st.act, system_text=st.text,
             ended=bool(st.ended), policy_version=int(version), latency_ms=(time.perf_counter() - t0) * 1000.0,
             received_at=received, created_at=utcnow())
 
@@ -407,13 +407,14 @@ class TrialService:
         decision = rt.policy.choose(state, mask, engine.turn_rng(sess.seed, index, 1), explore=cfg.explore)
         version = rt.seq
         st = dialogue.respond(decision)
-        row = self._turn_row(sess.id, index, body, decision, st, version, t0, received)
+        saved = clean(dialogue.to_dict())
+        row = self._turn_row(sess.id, index, body, decision, st, version, t0, received, saved)
         if not (st.ended and st.ended_by in ("user", "limit")):
             self._learn(s, sess, info, rt, index - 1, terminal=False, success=False, nxt=row, appraisal=appraisal,
                         cond=cond)
         repo.insert_turn(s, row)
         now = utcnow()
-        values: dict[str, Any] = {"dialogue_state": clean(dialogue.to_dict()), "turns": index + 1, "last_activity_at": now}
+        values: dict[str, Any] = {"dialogue_state": saved, "turns": index + 1, "last_activity_at": now}
         if st.ended:
             values.update(ended=True, ended_by=st.ended_by or "system", ended_at=now)
         repo.update_session(s, sess, **values)
