@@ -23,7 +23,7 @@ Fields and defaults:
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields
 from typing import Any
 
 
@@ -58,7 +58,8 @@ class BeliefConfig:
             raise ValueError("smoothing must be positive")
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """The fields as a flat dict (all scalars, so no deep copy is needed)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @classmethod
     def from_dict(cls, d: dict[str, Any] | None) -> "BeliefConfig":

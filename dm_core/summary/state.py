@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 from dm_core import acts
@@ -37,7 +37,8 @@ class SummaryState:
     appraisal_sum: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """The fields as a flat dict (all scalars; cheaper than ``asdict``'s deep copy, twice a turn)."""
+        return {name: getattr(self, name) for name in _STATE_FIELDS}
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "SummaryState":
@@ -105,3 +106,6 @@ def summarise(belief: Any, domain: Domain) -> SummaryState:
         h_status=_h_status(h1, belief, domain, p_status, uact, pending),
         requests_pending=pending, turn=int(belief.turn),
     )
+
+
+_STATE_FIELDS = tuple(f.name for f in fields(SummaryState))
