@@ -170,6 +170,11 @@ def test_the_careful_user_wants_what_they_said_checked_before_an_offer(towninfo,
     assert _say(careful, offer_act(venue, [])) == (0, {"good_offer", "unchecked_offer"})
     careful = _user(towninfo, goal, "careful")
     careful.respond("request(area)")
-    assert _say(careful, f"confirm(area={venue['area']})") == (1, {"confirm_told"})
+    for _ in range(len(goal.constraints)):  # confirm whatever was told and not yet grounded
+        unchecked = sorted(careful.told - careful.grounded)
+        if not unchecked:
+            break
+        check = "confirm(" + ",".join(f"{s}={goal.constraints[s]}" for s in unchecked) + ")"
+        assert _say(careful, check) == (1, {"confirm_told"})
     assert careful.told <= careful.grounded
     assert _say(careful, offer_act(venue, [])) == (1, {"good_offer"})
