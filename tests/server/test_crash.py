@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -15,33 +13,18 @@ import httpx
 import pytest
 
 from conftest import ADMIN, TOKEN
+from serving import free_port, start_server
 
 pytestmark = pytest.mark.slow
 UTTERANCES = ["inform(type=restaurant)", "inform(food=chinese)", "inform(area=north)", "inform(pricerange=cheap)",
               "request(phone)", "inform(food=italian)", "request(addr)", "inform(area=south)"]
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def serve(db: Path, port: int) -> subprocess.Popen:
     env = {**os.environ, "SOCIALDM_DATABASE_URL": f"sqlite:///{db}", "SOCIALDM_ADMIN_TOKEN": TOKEN,
            "SOCIALDM_DEV": "0", "SOCIALDM_RATE_LIMIT_PER_MINUTE": "0", "SOCIALDM_CHECKPOINT_EVERY": "7"}
     env.pop("SOCIALDM_TRIAL", None)
-    proc = subprocess.Popen([sys.executable, "-m", "server.cli", "serve", "--port", str(port)], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        try:
-            if httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=1).status_code == 200:
-                return proc
-        except httpx.HTTPError:
-            time.sleep(0.2)
-    proc.kill()
-    raise RuntimeError("server did not start")
+    return start_server(port, env)
 
 
 def test_sigkill_loses_nothing_acknowledged(tmp_path):

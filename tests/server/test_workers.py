@@ -4,16 +4,13 @@ turns stay in order, and no policy update is lost (updates applied == transition
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
-import time
 from concurrent.futures import ThreadPoolExecutor
 
 import httpx
 import pytest
 
 from conftest import ADMIN, TOKEN
-from test_crash import free_port
+from serving import free_port, start_server, stop_server
 
 pytestmark = pytest.mark.slow
 SCRIPT = ["inform(type=restaurant)", "inform(food=chinese)", "inform(area=north)", "inform(pricerange=cheap)",
@@ -25,20 +22,9 @@ def test_four_workers_share_sessions_and_lose_no_update(pg_url):
     env = {**os.environ, "SOCIALDM_DATABASE_URL": pg_url, "SOCIALDM_ADMIN_TOKEN": TOKEN, "SOCIALDM_DEV": "0",
            "SOCIALDM_RATE_LIMIT_PER_MINUTE": "0"}
     env.pop("SOCIALDM_TRIAL", None)
-    proc = subprocess.Popen([sys.executable, "-m", "server.cli", "serve", "--port", str(port), "--workers", "4"],
-                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = start_server(port, env, "--workers", "4", timeout=90)
     base = f"http://127.0.0.1:{port}"
     try:
-        deadline = time.monotonic() + 90
-        while True:
-            try:
-                if httpx.get(f"{base}/healthz", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                pass
-            assert time.monotonic() < deadline, "the 4-worker server did not start"
-            time.sleep(0.3)
-
         def dialogue(k: int) -> str:
             # a fresh connection per request, so the kernel spreads them over the workers
             r = httpx.post(f"{base}/api/v1/sessions", json={"consent_version": "1"}, timeout=30)
@@ -72,8 +58,4 @@ def test_four_workers_share_sessions_and_lose_no_update(pg_url):
                 assert c["updates"] == c["policy_version"] == learned[c["name"]] > 0, c
         assert set(learned) == {"baseline", "social"}  # balanced randomisation reached both conditions
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
+        stop_server(proc)

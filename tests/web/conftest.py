@@ -8,7 +8,6 @@ from __future__ import annotations
 import importlib.util
 import os
 import shutil
-import socket
 import subprocess
 import sys
 import time
@@ -18,6 +17,7 @@ import httpx
 import pytest
 
 from browser_helpers import LAPTOP
+from serving import free_port, stop_server
 
 EXTERNAL = os.environ.get("SOCIALDM_WEB_BASE_URL")  # test an already running server instead of starting one
 ADMIN_TOKEN = os.environ["SOCIALDM_ADMIN_TOKEN"] if EXTERNAL else "web-test-token-9f3b2c"
@@ -30,12 +30,6 @@ def _unavailable(reason: str) -> None:
     if os.environ.get("CI", "").lower() == "true":
         pytest.fail(f"{reason} (CI=true: not skipping)")
     pytest.skip(reason)
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _serve_command(port: int, trial: Path) -> list[str]:
@@ -73,7 +67,7 @@ def live_server(tmp_path_factory) -> str:
     if importlib.util.find_spec("server.main") is None:
         _unavailable("the server package (server.main) is not importable yet")
     tmp = tmp_path_factory.mktemp("server")
-    port = _free_port()
+    port = free_port()
     env = {
         **os.environ,
         "SOCIALDM_DEV": "1",
@@ -100,12 +94,7 @@ def live_server(tmp_path_factory) -> str:
             time.sleep(0.3)
         yield base
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        stop_server(proc, timeout=15)
         log.close()
 
 
