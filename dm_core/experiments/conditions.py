@@ -29,11 +29,15 @@ class Condition:
         return self.learner in ("ktdq", "ktdsarsa")
 
     def with_overrides(self, **changes: Any) -> "Condition":
-        """A copy with some fields replaced; dict fields are merged rather than replaced."""
+        """A copy with some fields replaced; dict fields are merged rather than replaced, except a dict that
+        names another ``kind`` (an exploration rule of another kind keeps none of the old one's parameters)."""
         merged = {}
         for k, v in changes.items():
             cur = getattr(self, k)
-            merged[k] = {**cur, **v} if isinstance(cur, dict) and isinstance(v, dict) else v
+            if isinstance(cur, dict) and isinstance(v, dict) and v.get("kind", cur.get("kind")) == cur.get("kind"):
+                merged[k] = {**cur, **v}
+            else:
+                merged[k] = v
         return replace(self, **merged)
 
     def to_dict(self) -> dict[str, Any]:

@@ -48,3 +48,23 @@ def test_unknown_condition_is_refused():
     with pytest.raises(ValueError, match="unknown condition"):
         get_condition("nope")
     assert {"baseline", "social", "social-naive", "social-learned", "social-advice"} <= set(CONDITIONS)
+
+
+def test_exploration_of_another_kind_replaces_the_default_rather_than_merging(tmp_path):
+    cfg = tmp_path / "s.toml"
+    cfg.write_text("""
+name = "t"
+dialogues = 10
+seeds = 1
+[[conditions]]
+label = "eps"
+name = "baseline"
+exploration = { kind = "epsilon", eps = 0.05 }
+[[conditions]]
+label = "bonus"
+name = "baseline"
+exploration = { beta = 3.0 }
+""")
+    by_label = {u.label: u.resolved_condition() for u in load_study(str(cfg)).units()}
+    assert by_label["eps"].exploration == {"kind": "epsilon", "eps": 0.05}
+    assert by_label["bonus"].exploration == {"kind": "bonus", "beta": 3.0, "beta0": 1.0}
