@@ -50,6 +50,7 @@ class Study:
     test_dialogues: int = 200
     max_turns: int = 30
     bye_rule: str = "strict"
+    objective_lam: float = 1.0
     conditions: list[Condition] = field(default_factory=list)
     labels: list[str] = field(default_factory=list)
     grid: dict[str, list[Any]] = field(default_factory=dict)
@@ -132,7 +133,8 @@ def load_study(name_or_path: str, *, seeds: int | None = None, dialogues: int | 
     path = find_config(name_or_path)
     raw = tomllib.loads(path.read_text())
     study = Study(name=raw.get("name", path.stem), source=str(path))
-    for key in ("domain", "description", "dialogues", "seeds", "seed_base", "block", "compare_to", "max_turns", "bye_rule"):
+    for key in ("domain", "description", "dialogues", "seeds", "seed_base", "block", "compare_to", "max_turns", "bye_rule",
+                "objective_lam"):
         if key in raw:
             setattr(study, key, raw[key])
     check_bye_rule(study.bye_rule)

@@ -81,7 +81,7 @@ def _plot(study: Study, setting: Setting, runs: dict[tuple[str, str], Runs], pat
 
     panels = [("learning context: success", "success", True), ("learning context: task return", "task_return", False)]
     if study.switch:
-        panels[1] = ("learning context: task return + appraisals", "objective", False)
+        panels[1] = (f"learning context: task return + {_lam_text(study.objective_lam)}appraisals", "objective", False)
     has_test = any(r.test_at.size for (k, _), r in runs.items() if k == setting.key)
     fig, axes = plt.subplots(1, 3 if has_test else 2, figsize=(15 if has_test else 10, 4.2))
     for label in study.labels:
@@ -89,7 +89,7 @@ def _plot(study: Study, setting: Setting, runs: dict[tuple[str, str], Runs], pat
         if r is None:
             continue
         for ax, (title, field, pct) in zip(axes, panels):
-            blocks = block_means(objective(r) if field == "objective" else r.learn[field], study.block)
+            blocks = block_means(objective(r, study.objective_lam) if field == "objective" else r.learn[field], study.block)
             x = (np.arange(blocks.shape[1]) + 1) * study.block
             stats = np.array([mean_ci(blocks[:, j]) for j in range(blocks.shape[1])])
             scale = 100 if pct else 1
@@ -114,10 +114,14 @@ def _plot(study: Study, setting: Setting, runs: dict[tuple[str, str], Runs], pat
     plt.close(fig)
 
 
-def objective(r: Runs) -> np.ndarray:
-    """Per-dialogue task return plus the user's appraisal score (λ = 1): what a learner that keeps the social
-    score in its objective (the adaptation setting) maximises."""
-    return r.learn["task_return"] + r.learn["appraisals_pos"] - r.learn["appraisals_neg"]
+def objective(r: Runs, lam: float = 1.0) -> np.ndarray:
+    """Per-dialogue task return plus λ times the user's appraisal score: what a learner that keeps the social
+    score in its objective (the adaptation setting) maximises; a study sets λ with ``objective_lam``."""
+    return r.learn["task_return"] + lam * (r.learn["appraisals_pos"] - r.learn["appraisals_neg"])
+
+
+def _lam_text(lam: float) -> str:
+    return "" if lam == 1 else f"{lam:g} × "
 
 
 def _recovery(study: Study, values: np.ndarray) -> tuple[float, float] | None:
@@ -218,8 +222,8 @@ def write_report(study: Study, out_dir: Path) -> Path:
             after = int(study.switch["after"])
             lines += [f"After the switch to profile `{study.switch['profile']}` at dialogue {after}: dialogues until "
                       f"the {study.block}-dialogue block mean is back within 10% of its level over the 100 dialogues "
-                      "before the switch, and the mean over the last 200 dialogues (objective = task return + "
-                      "appraisal score); the objective over the 200 dialogues right after the switch measures how "
+                      f"before the switch, and the mean over the last 200 dialogues (objective = task return + "
+                      f"{_lam_text(study.objective_lam)}appraisal score); the objective over the 200 dialogues right after the switch measures how "
                       f"fast a learner adapts (p: Welch's test against `{base}`):", "",
                       "| condition | recovery (objective) | recovery (success) | objective, 200 after the switch (p) "
                       "| objective, last 200 | success, last 200 |",
@@ -227,12 +231,14 @@ def write_report(study: Study, out_dir: Path) -> Path:
             ref = runs.get((setting.key, base)) if base else None
             for lab in present:
                 r = runs[(setting.key, lab)]
-                ro, rs = _recovery(study, objective(r)), _recovery(study, r.learn["success"])
-                adapt = _window(objective(r), after + 200, 200)
-                p = "" if ref is None or lab == base else f" ({welch(adapt, _window(objective(ref), after + 200, 200))[1]:.3g})"
+                obj = objective(r, study.objective_lam)
+                ro, rs = _recovery(study, obj), _recovery(study, r.learn["success"])
+                adapt = _window(obj, after + 200, 200)
+                p = "" if ref is None or lab == base else \
+                    f" ({welch(adapt, _window(objective(ref, study.objective_lam), after + 200, 200))[1]:.3g})"
                 lines.append(f"| {lab} | {ro[0]:.0f} ± {ro[1]:.0f} | {rs[0]:.0f} ± {rs[1]:.0f} | "
                              f"{_fmt(*mean_ci(adapt))}{p} | "
-                             f"{_fmt(*mean_ci(_window(objective(r), study.dialogues, 200)))} | "
+                             f"{_fmt(*mean_ci(_window(obj, study.dialogues, 200)))} | "
                              f"{_fmt(*mean_ci(_window(r.learn['success'], study.dialogues, 200)), pct=True)} |")
             lines.append("")
     summary = out_dir / "summary.md"

@@ -164,6 +164,13 @@ def pending_units(study: Study, out_dir: Path) -> list[Unit]:
     return [u for u in study.units() if not (out_dir / "units" / f"{u.id}.json").exists()]
 
 
+REPORT_ONLY = ("objective_lam",)  # study keys that change the report, not the runs
+
+
+def _runs_part(study: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in study.items() if k not in REPORT_ONLY}
+
+
 def run_study(study: Study, out_dir: Path, workers: int | None = None, progress: bool = True) -> Path:
     """Run every pending unit of a study (resumable) and write the report; returns the summary path."""
     from dm_core.experiments.report import write_report
@@ -173,7 +180,7 @@ def run_study(study: Study, out_dir: Path, workers: int | None = None, progress:
     record = {"study": json.loads(json.dumps(study.to_dict())), "code_version": code_version()}
     if manifest.exists():
         previous = json.loads(manifest.read_text())
-        if previous["study"] != record["study"]:
+        if _runs_part(previous["study"]) != _runs_part(record["study"]):
             raise SystemExit(f"{out_dir} holds results of a different config; use another --out")
         record["code_versions"] = sorted(set(previous.get("code_versions", [previous["code_version"]]) + [record["code_version"]]))
     manifest.write_text(json.dumps(record, indent=1))

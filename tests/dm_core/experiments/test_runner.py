@@ -65,3 +65,19 @@ def test_a_different_config_is_not_mixed_into_old_results(study, tmp_path):
     study.dialogues = 6
     with pytest.raises(SystemExit, match="different config"):
         run_study(study, out, workers=1, progress=False)
+
+
+def test_a_switch_study_reports_its_objective_with_the_study_lambda(tmp_path):
+    cfg = tmp_path / "sw.toml"
+    cfg.write_text(CONFIG.replace('name = "tiny"', 'name = "sw"\nobjective_lam = 2.0')
+                   + '[switch]\nafter = 4\nprofile = "impatient"\n')
+    study = load_study(str(cfg))
+    out = tmp_path / "out"
+    text = run_study(study, out, workers=1, progress=False).read_text()
+    assert "objective = task return + 2 × appraisal score" in text
+    objective = [[float(r["task_return"]) + 2 * (int(r["appraisals_pos"]) - int(r["appraisals_neg"]))
+                  for r in _rows(out / "units" / f"social__default__s{s}.csv")] for s in (0, 1)]
+    last = sum(sum(o) / len(o) for o in objective) / 2  # "objective, last 200" spans all 8 dialogues here
+    assert f"{last:.2f}" in text.split("| social |")[-1]
+    study.objective_lam = 1.0  # report-only: the finished runs are reused, not refused as another config
+    assert "objective = task return + appraisal score" in run_study(study, out, workers=1, progress=False).read_text()
