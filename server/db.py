@@ -117,7 +117,9 @@ class _GroupCommit:
     def __init__(self, db: Database) -> None:
         self.db = db
         self.lock = threading.Lock()
-        self.cv = threading.Condition()
+        self.mutex = threading.Lock()  # guards the counters below
+        self.work = threading.Condition(self.mutex)  # the committer waits here for finished units
+        self.done = threading.Condition(self.mutex)  # durable() waits here for commits
         self.session: Session | None = None
         self.epoch = 1
         self.committed = 0
@@ -163,23 +165,23 @@ class _GroupCommit:
                 s.expunge_all()
                 raise
             finally:
-                with self.cv:
+                with self.mutex:
                     self.pending += 1
-                    self.cv.notify_all()
+                    self.work.notify()
 
     def wait(self, epoch: int) -> None:
-        with self.cv:
+        with self.mutex:
             while self.committed < epoch:
-                self.cv.wait()
+                self.done.wait()
             why = self.failed.get(epoch)
         if why is not None:
             raise CommitFailed(f"the write transaction could not be committed: {why}")
 
     def _run(self) -> None:
         while True:
-            with self.cv:
+            with self.mutex:
                 while not self.pending and not self.stopping:
-                    self.cv.wait()
+                    self.work.wait()
                 if self.stopping and not self.pending:
                     return
             with self.lock:
@@ -196,7 +198,7 @@ class _GroupCommit:
                 finally:
                     if s is not None:
                         s.close()
-                with self.cv:
+                with self.mutex:
                     if why is not None:
                         self.failed[epoch] = why
                         if len(self.failed) > 1000:
@@ -204,10 +206,10 @@ class _GroupCommit:
                     self.pending = 0
                     self.committed = epoch
                     self.epoch = epoch + 1
-                    self.cv.notify_all()
+                    self.done.notify_all()
 
     def stop(self) -> None:
-        with self.cv:
+        with self.mutex:
             self.stopping = True
-            self.cv.notify_all()
+            self.work.notify_all()
         self.thread.join(timeout=5)
