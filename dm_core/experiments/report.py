@@ -226,19 +226,21 @@ def write_report(study: Study, out_dir: Path) -> Path:
                       f"{_lam_text(study.objective_lam)}appraisal score); the objective over the 200 dialogues right after the switch measures how "
                       f"fast a learner adapts (p: Welch's test against `{base}`):", "",
                       "| condition | recovery (objective) | recovery (success) | objective, 200 after the switch (p) "
-                      "| objective, last 200 | success, last 200 |",
+                      "| objective, last 200 (p) | success, last 200 |",
                       "|---|---|---|---|---|---|"]
             ref = runs.get((setting.key, base)) if base else None
             for lab in present:
                 r = runs[(setting.key, lab)]
                 obj = objective(r, study.objective_lam)
                 ro, rs = _recovery(study, obj), _recovery(study, r.learn["success"])
-                adapt = _window(obj, after + 200, 200)
-                p = "" if ref is None or lab == base else \
-                    f" ({welch(adapt, _window(objective(ref, study.objective_lam), after + 200, 200))[1]:.3g})"
+                adapt, last = _window(obj, after + 200, 200), _window(obj, study.dialogues, 200)
+                p_adapt = p_last = ""
+                if ref is not None and lab != base:
+                    ref_obj = objective(ref, study.objective_lam)
+                    p_adapt = f" ({welch(adapt, _window(ref_obj, after + 200, 200))[1]:.3g})"
+                    p_last = f" ({welch(last, _window(ref_obj, study.dialogues, 200))[1]:.3g})"
                 lines.append(f"| {lab} | {ro[0]:.0f} ± {ro[1]:.0f} | {rs[0]:.0f} ± {rs[1]:.0f} | "
-                             f"{_fmt(*mean_ci(adapt))}{p} | "
-                             f"{_fmt(*mean_ci(_window(obj, study.dialogues, 200)))} | "
+                             f"{_fmt(*mean_ci(adapt))}{p_adapt} | {_fmt(*mean_ci(last))}{p_last} | "
                              f"{_fmt(*mean_ci(_window(r.learn['success'], study.dialogues, 200)), pct=True)} |")
             lines.append("")
     summary = out_dir / "summary.md"
