@@ -225,9 +225,9 @@ def write_report(study: Study, out_dir: Path) -> Path:
                       f"before the switch, and the mean over the last 200 dialogues (objective = task return + "
                       f"{_lam_text(study.objective_lam)}appraisal score); the objective over the 200 dialogues right after the switch measures how "
                       f"fast a learner adapts (p: Welch's test against `{base}`):", "",
-                      "| condition | recovery (objective) | recovery (success) | objective, 200 after the switch (p) "
-                      "| objective, last 200 (p) | success, last 200 |",
-                      "|---|---|---|---|---|---|"]
+                      "| condition | objective, 100 before the switch | recovery (objective) | recovery (success) "
+                      "| objective, 200 after the switch (p) | objective, last 200 (p) | success, last 200 |",
+                      "|---|---|---|---|---|---|---|"]
             ref = runs.get((setting.key, base)) if base else None
             for lab in present:
                 r = runs[(setting.key, lab)]
@@ -239,7 +239,8 @@ def write_report(study: Study, out_dir: Path) -> Path:
                     ref_obj = objective(ref, study.objective_lam)
                     p_adapt = f" ({welch(adapt, _window(ref_obj, after + 200, 200))[1]:.3g})"
                     p_last = f" ({welch(last, _window(ref_obj, study.dialogues, 200))[1]:.3g})"
-                lines.append(f"| {lab} | {ro[0]:.0f} ± {ro[1]:.0f} | {rs[0]:.0f} ± {rs[1]:.0f} | "
+                lines.append(f"| {lab} | {_fmt(*mean_ci(_window(obj, after, 100)))} | "
+                             f"{ro[0]:.0f} ± {ro[1]:.0f} | {rs[0]:.0f} ± {rs[1]:.0f} | "
                              f"{_fmt(*mean_ci(adapt))}{p_adapt} | {_fmt(*mean_ci(last))}{p_last} | "
                              f"{_fmt(*mean_ci(_window(r.learn['success'], study.dialogues, 200)), pct=True)} |")
             lines.append("")
