@@ -124,20 +124,20 @@ def _lam_text(lam: float) -> str:
     return "" if lam == 1 else f"{lam:g} × "
 
 
-def _recovery(study: Study, values: np.ndarray) -> tuple[float, float] | None:
-    """Dialogues after the profile switch until the block mean is back within 10% of the pre-switch level
-    (the mean over the 100 dialogues before the switch)."""
-    if not study.switch:
-        return None
+def _recovery(study: Study, values: np.ndarray) -> tuple[np.ndarray, int]:
+    """Per seed, dialogues after the profile switch until the block mean is back within 10% of the pre-switch
+    level (the mean over the 100 dialogues before the switch), all the dialogues after it if never; and how
+    many seeds never got back."""
     after = int(study.switch["after"])
     pre = _window(values, after, 100)
     post = values[:, after:]
-    times = []
+    times, never = [], 0
     for s in range(post.shape[0]):
         blocks = block_means(post[s:s + 1], study.block)[0]
         hit = np.flatnonzero(blocks >= pre[s] - 0.1 * abs(pre[s]))
         times.append((hit[0] + 1) * study.block if hit.size else post.shape[1])
-    return mean_ci(times)
+        never += not hit.size
+    return np.asarray(times, dtype=float), never
 
 
 def write_report(study: Study, out_dir: Path) -> Path:
@@ -222,25 +222,28 @@ def write_report(study: Study, out_dir: Path) -> Path:
             after = int(study.switch["after"])
             lines += [f"After the switch to profile `{study.switch['profile']}` at dialogue {after}: dialogues until "
                       f"the {study.block}-dialogue block mean is back within 10% of its level over the 100 dialogues "
-                      f"before the switch, and the mean over the last 200 dialogues (objective = task return + "
+                      f"before the switch (a seed that never gets back counts every dialogue after it), and the mean over the last 200 dialogues (objective = task return + "
                       f"{_lam_text(study.objective_lam)}appraisal score); the objective over the 200 dialogues right after the switch measures how "
                       f"fast a learner adapts (p: Welch's test against `{base}`):", "",
-                      "| condition | objective, 100 before the switch | recovery (objective) | recovery (success) "
+                      "| condition | objective, 100 before the switch | recovery (objective; p; seeds not back) | recovery (success) "
                       "| objective, 200 after the switch (p) | objective, last 200 (p) | success, last 200 |",
                       "|---|---|---|---|---|---|---|"]
             ref = runs.get((setting.key, base)) if base else None
             for lab in present:
                 r = runs[(setting.key, lab)]
                 obj = objective(r, study.objective_lam)
-                ro, rs = _recovery(study, obj), _recovery(study, r.learn["success"])
+                (ro, never), (rs, _) = _recovery(study, obj), _recovery(study, r.learn["success"])
                 adapt, last = _window(obj, after + 200, 200), _window(obj, study.dialogues, 200)
-                p_adapt = p_last = ""
+                p_ro = p_adapt = p_last = ""
                 if ref is not None and lab != base:
                     ref_obj = objective(ref, study.objective_lam)
+                    p_ro = f" ({welch(ro, _recovery(study, ref_obj)[0])[1]:.3g})"
                     p_adapt = f" ({welch(adapt, _window(ref_obj, after + 200, 200))[1]:.3g})"
                     p_last = f" ({welch(last, _window(ref_obj, study.dialogues, 200))[1]:.3g})"
+                ro_m, ro_h = mean_ci(ro)
+                rs_m, rs_h = mean_ci(rs)
                 lines.append(f"| {lab} | {_fmt(*mean_ci(_window(obj, after, 100)))} | "
-                             f"{ro[0]:.0f} ± {ro[1]:.0f} | {rs[0]:.0f} ± {rs[1]:.0f} | "
+                             f"{ro_m:.0f} ± {ro_h:.0f}{p_ro}, {never} never | {rs_m:.0f} ± {rs_h:.0f} | "
                              f"{_fmt(*mean_ci(adapt))}{p_adapt} | {_fmt(*mean_ci(last))}{p_last} | "
                              f"{_fmt(*mean_ci(_window(r.learn['success'], study.dialogues, 200)), pct=True)} |")
             lines.append("")

@@ -78,6 +78,7 @@ def test_a_switch_study_reports_its_objective_with_the_study_lambda(tmp_path):
     objective = [[float(r["task_return"]) + 2 * (int(r["appraisals_pos"]) - int(r["appraisals_neg"]))
                   for r in _rows(out / "units" / f"social__default__s{s}.csv")] for s in (0, 1)]
     last = sum(sum(o) / len(o) for o in objective) / 2  # "objective, last 200" spans all 8 dialogues here
-    assert f"{last:.2f}" in text.split("| social |")[-1]
+    social_row = text.split("| social |")[-1].splitlines()[0]
+    assert f"{last:.2f}" in social_row and " never | " in social_row and social_row.count("(") >= 3  # three p's
     study.objective_lam = 1.0  # report-only: the finished runs are reused, not refused as another config
     assert "objective = task return + appraisal score" in run_study(study, out, workers=1, progress=False).read_text()
