@@ -29,8 +29,8 @@ whose result is not finite, is refused: ``update`` returns False, logs a warning
   so a wrong argmax can persist; γ < 1 keeps a (1−γ) slope. Shaping stays policy-invariant for any γ;
 - prior_var = 10: P₀ = 10·I, a prior std of Q of about √(10·|ψ|²) ≈ 8 on returns in [−30, +20];
 - obs_noise = 1: P_n, the variance of a reward around the sampled Bellman equation;
-- eta = 0: process noise P_v = η·P (stationary); the reference code tracks a changing user with 1e-3–1e-2,
-  which harms bonus-greedy learning here (docs/results.md, E4);
+- eta = 0: process noise P_v = η·P (stationary); 1e-3 tracks a changing user with ε-greedy exploration but
+  harms bonus-greedy learning, whose bonus it inflates (docs/results.md, E4);
 - alpha = 0.1, beta = 2, kappa = 0: scaled unscented transform (the reference KTD code's values);
 - jitter = 1e-12: smallest accepted 1 − |w|² in the downdate.
 """
