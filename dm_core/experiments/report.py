@@ -120,6 +120,28 @@ def objective(r: Runs, lam: float = 1.0) -> np.ndarray:
     return r.learn["task_return"] + lam * (r.learn["appraisals_pos"] - r.learn["appraisals_neg"])
 
 
+def _final_test_table(runs: dict[tuple[str, str], Runs], setting: Setting, present: list[str],
+                      base: str | None) -> list[str]:
+    """Greedy task return and turns at the last test checkpoint, with Welch's p of the return against ``base``:
+    what a condition ends up with in task terms, whatever reward it learnt from."""
+    rb = runs.get((setting.key, base)) if base else None
+    rows = []
+    for lab in present:
+        r = runs[(setting.key, lab)]
+        if not r.test_at.size:
+            continue
+        c = int(r.test_at[-1])
+        ret, turns = _test_at(r, c, "test_return"), _test_at(r, c, "test_turns")
+        ref = _test_at(rb, c, "test_return") if rb is not None and lab != base else None
+        p = "" if ref is None else f"{welch(ret, ref)[1]:.3g}"
+        rows.append(f"| {lab} | {c} | {_fmt(*mean_ci(ret))} | {_fmt(*mean_ci(turns))} | {p} |")
+    if not rows:
+        return []
+    return [f"Test context at the last checkpoint (greedy, task reward only; p: Welch's test of the return against "
+            f"`{base}`):", "", "| condition | dialogues | task return | turns | p (return) |", "|---|---|---|---|---|",
+            *rows, ""]
+
+
 def _lam_text(lam: float) -> str:
     return "" if lam == 1 else f"{lam:g} × "
 
@@ -218,6 +240,7 @@ def write_report(study: Study, out_dir: Path) -> Path:
                     hit = [int(c) for c, m in zip(r.test_at, means) if c > 0 and m >= target]
                     lines.append(f"- {lab}: {hit[0] if hit else 'not reached'}")
                 lines.append("")
+        lines += _final_test_table(runs, setting, present, base)
         if study.switch:
             after = int(study.switch["after"])
             lines += [f"After the switch to profile `{study.switch['profile']}` at dialogue {after}: dialogues until "

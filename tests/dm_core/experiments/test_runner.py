@@ -43,6 +43,9 @@ def test_a_study_writes_its_outputs_and_resumes(study, tmp_path):
     summary = run_study(study, out, workers=1, progress=False)
     text = summary.read_text()
     assert "| baseline | 2 |" in text and "| social | 2 |" in text and "Welch" in text
+    finals = [[float(r["test_return"]) for r in _rows(out / "units" / f"social__default__s{s}.test.csv")][-1]
+              for s in (0, 1)]
+    assert f"| social | 8 | {sum(finals) / 2:.2f} ± " in text  # the greedy task return at the last checkpoint
     assert (out / "curves_default.png").stat().st_size > 1000
     rows = _rows(out / "dialogues.csv")
     assert len(rows) == 2 * 2 * 8
