@@ -308,3 +308,21 @@ def test_dict_and_bytes_round_trips_are_exact(cls, rng):
         other.from_dict(learner.to_dict())
     with pytest.raises(ValueError):
         KalmanTD.from_bytes(b"nope" + learner.to_bytes()[4:])
+
+
+@pytest.mark.parametrize("cls", [KTDQ, KTDSARSA])
+def test_process_noise_tracks_a_reward_that_changes_and_a_stationary_learner_does_not(cls, rng):
+    """A two-armed bandit whose better arm swaps after 400 pulls of each: 100 pulls later only η > 0 has swapped."""
+    psi = np.ones(1)
+    learners = {eta: cls(2, 1, KTDConfig(eta=eta)) for eta in (0.0, 1e-2)}
+    for phase, best in ((400, 0), (100, 1)):
+        for _ in range(phase):
+            for a in (0, 1):
+                r = (1.0 if a == best else 0.0) + 0.3 * rng.standard_normal()
+                for learner in learners.values():
+                    assert learner.update(psi, a, r, terminal=True)
+    q_still, var_still = learners[0.0].q_values(psi)
+    q_noisy, var_noisy = learners[1e-2].q_values(psi)
+    assert q_still[0] > q_still[1] + 0.4  # still believes in the old arm (0.8 against 0.2)
+    assert q_noisy[1] > q_noisy[0] + 0.4  # has followed the change (memory ≈ 1/η updates)
+    assert (var_noisy > 5 * var_still).all()  # because it never lets its variance collapse
