@@ -29,14 +29,28 @@ def start_policy(cond: ConditionConfig, domain: Domain, base: Path) -> Any:
         return load_policy("expert", domain)
     path = cond.start_policy_path(base)
     if path is not None and path.is_file():
-        return load_policy(path, domain)
+        return _with_condition_settings(load_policy(path, domain), cond)
     if path is not None:
         log.warning("condition %s: starting policy %s not found; starting from a fresh %s learner",
                     cond.name, path, cond.learner)
     from dm_core.policy.learned import make_learned_policy
 
-    return make_learned_policy(domain, learner=cond.learner, exploration=dict(cond.exploration),
+    return make_learned_policy(domain, learner=cond.learner, exploration=dict(cond.exploration), ktd=cond.ktd,
                                score_feature=cond.shaping == "cumulative")
+
+
+def _with_condition_settings(policy: Any, cond: ConditionConfig) -> Any:
+    """A starting policy file under the condition's exploration rule and KTD settings: the trial config, not the
+    file, says how the condition explores and learns (θ and P stay the file's)."""
+    from dm_core.policy.exploration import make_exploration
+    from dm_core.policy.ktd import KTDConfig
+
+    if getattr(policy, "learner", None) is None:
+        return policy
+    policy.exploration = make_exploration(dict(cond.exploration))
+    if cond.ktd:
+        policy.learner.config = KTDConfig.from_dict({**policy.learner.config.to_dict(), **cond.ktd})
+    return policy
 
 
 def restore_policy(state: dict, domain: Domain) -> Any:

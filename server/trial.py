@@ -32,9 +32,22 @@ class ConditionConfig(_Strict):
     shaping: Literal["none", "cumulative", "learned", "advice", "naive"] = "none"
     shaping_params: dict[str, Any] = Field(default_factory=dict)
     exploration: dict[str, Any] = Field(default_factory=lambda: {"kind": "bonus_greedy"})
+    ktd: dict[str, Any] = Field(default_factory=dict)
     start_policy: str | None = None
     learning: bool = True
     explore: bool = True
+
+    @model_validator(mode="after")
+    def _learner_settings(self) -> "ConditionConfig":
+        """Refuse, when the file is read, an exploration rule or KTD setting that the learner would refuse."""
+        from dm_core.policy.exploration import make_exploration
+        from dm_core.policy.ktd import KTDConfig
+
+        if self.learner == "expert" and self.ktd:
+            raise ValueError(f"condition {self.name}: the expert policy has no KTD settings")
+        make_exploration(dict(self.exploration))
+        KTDConfig.from_dict(self.ktd)
+        return self
 
     def start_policy_path(self, base: Path) -> Path | None:
         """The starting policy file, relative paths resolved against ``base`` then the package's policies."""

@@ -50,6 +50,10 @@ def test_yaml_trial_and_unsatisfiable_scenario(tmp_path):
     'trial_id = "x"\nname = "x"\n[[conditions]]\nname = "a"\n[[conditions]]\nname = "a"\n',
     'trial_id = "x"\nname = "x"\n[[conditions]]\nname = "a"\nlearner = "sarsa-lambda"\n',
     'trial_id = "x"\nname = "x"\nbogus = 1\n[[conditions]]\nname = "a"\n',
+    'trial_id = "x"\nname = "x"\n[[conditions]]\nname = "a"\nktd = { etta = 0.001 }\n',
+    'trial_id = "x"\nname = "x"\n[[conditions]]\nname = "a"\nktd = { eta = -1.0 }\n',
+    'trial_id = "x"\nname = "x"\n[[conditions]]\nname = "a"\nexploration = { kind = "softmax" }\n',
+    'trial_id = "x"\nname = "x"\n[[conditions]]\nname = "a"\nlearner = "expert"\nktd = { eta = 0.001 }\n',
     'this is not toml',
 ])
 def test_bad_trial_configs_are_refused(tmp_path, text):
@@ -57,3 +61,23 @@ def test_bad_trial_configs_are_refused(tmp_path, text):
     p.write_text(text)
     with pytest.raises(TrialConfigError):
         load_trial(p)
+
+
+def test_a_condition_explores_and_learns_as_its_config_says_whatever_its_starting_file(tmp_path):
+    """A user-adaptation arm: ε-greedy with process noise, from the shipped social policy (trained bonus-greedy)."""
+    from dm_core.policy.exploration import EpsilonGreedy
+    from server import engine
+
+    p = tmp_path / "t.toml"
+    p.write_text('trial_id = "a1"\nname = "A"\n[[conditions]]\nname = "adaptive"\nshaping = "cumulative"\n'
+                 'start_policy = "towninfo-social.json"\nexploration = { kind = "epsilon", eps = 0.05 }\n'
+                 'ktd = { eta = 0.001 }\n[[conditions]]\nname = "plain"\nstart_policy = "towninfo-social.json"\n')
+    cfg, base = load_trial(p)
+    domain = load_domain("towninfo")
+    adaptive, plain = (engine.start_policy(c, domain, base) for c in cfg.conditions)
+    assert isinstance(adaptive.exploration, EpsilonGreedy) and adaptive.exploration.eps == 0.05
+    assert adaptive.learner.config.eta == 0.001 and adaptive.learner.config.gamma == plain.learner.config.gamma
+    assert (adaptive.learner.theta == plain.learner.theta).all()  # what was learnt is the file's
+    restored = engine.restore_policy(adaptive.to_dict(), domain)  # the stored version-0 state keeps the settings
+    assert isinstance(restored.exploration, EpsilonGreedy) and restored.learner.config.eta == 0.001
+    assert plain.exploration.kind == "bonus" and plain.learner.config.eta == 0.0
