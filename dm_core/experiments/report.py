@@ -146,12 +146,12 @@ def _lam_text(lam: float) -> str:
     return "" if lam == 1 else f"{lam:g} × "
 
 
-def _recovery(study: Study, values: np.ndarray) -> tuple[np.ndarray, int]:
+def _recovery(study: Study, values: np.ndarray, level: float | None = None) -> tuple[np.ndarray, int]:
     """Per seed, dialogues after the profile switch until the block mean is back within 10% of the pre-switch
-    level (the mean over the 100 dialogues before the switch), all the dialogues after it if never; and how
-    many seeds never got back."""
+    level (each seed's mean over the 100 dialogues before the switch, or one ``level`` for all), all the
+    dialogues after it if never; and how many seeds never got back."""
     after = int(study.switch["after"])
-    pre = _window(values, after, 100)
+    pre = _window(values, after, 100) if level is None else np.full(values.shape[0], level)
     post = values[:, after:]
     times, never = [], 0
     for s in range(post.shape[0]):
@@ -248,26 +248,33 @@ def write_report(study: Study, out_dir: Path) -> Path:
                       f"before the switch (a seed that never gets back counts every dialogue after it), and the mean over the last 200 dialogues (objective = task return + "
                       f"{_lam_text(study.objective_lam)}appraisal score); the objective over the 200 dialogues right after the switch measures how "
                       f"fast a learner adapts (p: Welch's test against `{base}`):", "",
-                      "| condition | objective, 100 before the switch | recovery (objective; p; seeds not back) | recovery (success) "
+                      f"| condition | objective, 100 before the switch | recovery (objective; p; seeds not back) "
+                      f"| recovery to `{base}`'s pre-switch level (p; seeds not back) | recovery (success) "
                       "| objective, 200 after the switch (p) | objective, last 200 (p) | success, last 200 |",
-                      "|---|---|---|---|---|---|---|"]
+                      "|---|---|---|---|---|---|---|---|"]
             ref = runs.get((setting.key, base)) if base else None
+            ref_level = None if ref is None else float(_window(objective(ref, study.objective_lam), after, 100).mean())
             for lab in present:
                 r = runs[(setting.key, lab)]
                 obj = objective(r, study.objective_lam)
                 (ro, never), (rs, _) = _recovery(study, obj), _recovery(study, r.learn["success"])
                 adapt, last = _window(obj, after + 200, 200), _window(obj, study.dialogues, 200)
-                p_ro = p_adapt = p_last = ""
+                p_ro = p_common = p_adapt = p_last = common = ""
                 if ref is not None and lab != base:
                     ref_obj = objective(ref, study.objective_lam)
                     p_ro = f" ({welch(ro, _recovery(study, ref_obj)[0])[1]:.3g})"
+                    p_common = f" ({welch(_recovery(study, obj, ref_level)[0], _recovery(study, ref_obj, ref_level)[0])[1]:.3g})"
                     p_adapt = f" ({welch(adapt, _window(ref_obj, after + 200, 200))[1]:.3g})"
                     p_last = f" ({welch(last, _window(ref_obj, study.dialogues, 200))[1]:.3g})"
+                if ref_level is not None:
+                    rc, never_c = _recovery(study, obj, ref_level)
+                    common = f"{mean_ci(rc)[0]:.0f} ± {mean_ci(rc)[1]:.0f}{p_common}, {never_c} never"
                 ro_m, ro_h = mean_ci(ro)
                 rs_m, rs_h = mean_ci(rs)
                 lines.append(f"| {lab} | {_fmt(*mean_ci(_window(obj, after, 100)))} | "
-                             f"{ro_m:.0f} ± {ro_h:.0f}{p_ro}, {never} never | {rs_m:.0f} ± {rs_h:.0f} | "
-                             f"{_fmt(*mean_ci(adapt))}{p_adapt} | {_fmt(*mean_ci(last))}{p_last} | "
+                             f"{ro_m:.0f} ± {ro_h:.0f}{p_ro}, {never} never | {common or '–'} | "
+                             f"{rs_m:.0f} ± {rs_h:.0f} | {_fmt(*mean_ci(adapt))}{p_adapt} | "
+                             f"{_fmt(*mean_ci(last))}{p_last} | "
                              f"{_fmt(*mean_ci(_window(r.learn['success'], study.dialogues, 200)), pct=True)} |")
             lines.append("")
     summary = out_dir / "summary.md"

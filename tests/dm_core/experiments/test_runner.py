@@ -82,6 +82,7 @@ def test_a_switch_study_reports_its_objective_with_the_study_lambda(tmp_path):
                   for r in _rows(out / "units" / f"social__default__s{s}.csv")] for s in (0, 1)]
     last = sum(sum(o) / len(o) for o in objective) / 2  # "objective, last 200" spans all 8 dialogues here
     social_row = text.split("| social |")[-1].splitlines()[0]
-    assert f"{last:.2f}" in social_row and " never | " in social_row and social_row.count("(") >= 3  # three p's
+    assert f"{last:.2f}" in social_row and " never | " in social_row and social_row.count("(") >= 4  # four p's
+    assert "recovery to `baseline`'s pre-switch level" in text
     study.objective_lam = 1.0  # report-only: the finished runs are reused, not refused as another config
     assert "objective = task return + appraisal score" in run_study(study, out, workers=1, progress=False).read_text()
