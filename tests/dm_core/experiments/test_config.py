@@ -12,9 +12,14 @@ def test_shipped_configs_parse(path):
     assert study.seeds >= (2 if path.stem == "smoke" else 20)
 
 
-def test_grid_and_overrides(tmp_path):
+def _study(tmp_path, text):
     cfg = tmp_path / "s.toml"
-    cfg.write_text("""
+    cfg.write_text(text)
+    return load_study(str(cfg))
+
+
+def test_grid_and_overrides(tmp_path):
+    study = _study(tmp_path, """
 name = "t"
 dialogues = 50
 seeds = 3
@@ -28,7 +33,6 @@ label = "hot"
 name = "social"
 shaping_params = { lam = 2.0 }
 """)
-    study = load_study(str(cfg))
     assert len(study.units()) == 2 * 4 * 3
     hot = [u for u in study.units() if u.label == "hot" and u.setting.as_dict() == {"error_rate": 0.3, "eta": 0.01}][0]
     cond = hot.resolved_condition()
@@ -51,8 +55,7 @@ def test_unknown_condition_is_refused():
 
 
 def test_exploration_of_another_kind_replaces_the_default_rather_than_merging(tmp_path):
-    cfg = tmp_path / "s.toml"
-    cfg.write_text("""
+    study = _study(tmp_path, """
 name = "t"
 dialogues = 10
 seeds = 1
@@ -65,6 +68,6 @@ label = "bonus"
 name = "baseline"
 exploration = { beta = 3.0 }
 """)
-    by_label = {u.label: u.resolved_condition() for u in load_study(str(cfg)).units()}
+    by_label = {u.label: u.resolved_condition() for u in study.units()}
     assert by_label["eps"].exploration == {"kind": "epsilon", "eps": 0.05}
     assert by_label["bonus"].exploration == {"kind": "bonus", "beta": 3.0, "beta0": 1.0}
