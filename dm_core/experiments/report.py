@@ -253,26 +253,29 @@ def write_report(study: Study, out_dir: Path) -> Path:
                       "| objective, 200 after the switch (p) | objective, last 200 (p) | success, last 200 |",
                       "|---|---|---|---|---|---|---|---|"]
             ref = runs.get((setting.key, base)) if base else None
-            ref_level = None if ref is None else float(_window(objective(ref, study.objective_lam), after, 100).mean())
+            if ref is not None:
+                ref_obj = objective(ref, study.objective_lam)
+                ref_level = float(_window(ref_obj, after, 100).mean())
+                ref_own, ref_common = _recovery(study, ref_obj)[0], _recovery(study, ref_obj, ref_level)[0]
             for lab in present:
                 r = runs[(setting.key, lab)]
                 obj = objective(r, study.objective_lam)
                 (ro, never), (rs, _) = _recovery(study, obj), _recovery(study, r.learn["success"])
                 adapt, last = _window(obj, after + 200, 200), _window(obj, study.dialogues, 200)
-                p_ro = p_common = p_adapt = p_last = common = ""
-                if ref is not None and lab != base:
-                    ref_obj = objective(ref, study.objective_lam)
-                    p_ro = f" ({welch(ro, _recovery(study, ref_obj)[0])[1]:.3g})"
-                    p_common = f" ({welch(_recovery(study, obj, ref_level)[0], _recovery(study, ref_obj, ref_level)[0])[1]:.3g})"
-                    p_adapt = f" ({welch(adapt, _window(ref_obj, after + 200, 200))[1]:.3g})"
-                    p_last = f" ({welch(last, _window(ref_obj, study.dialogues, 200))[1]:.3g})"
-                if ref_level is not None:
+                p_ro = p_common = p_adapt = p_last = ""
+                common = "–"
+                if ref is not None:
                     rc, never_c = _recovery(study, obj, ref_level)
+                    if lab != base:
+                        p_ro = f" ({welch(ro, ref_own)[1]:.3g})"
+                        p_common = f" ({welch(rc, ref_common)[1]:.3g})"
+                        p_adapt = f" ({welch(adapt, _window(ref_obj, after + 200, 200))[1]:.3g})"
+                        p_last = f" ({welch(last, _window(ref_obj, study.dialogues, 200))[1]:.3g})"
                     common = f"{mean_ci(rc)[0]:.0f} ± {mean_ci(rc)[1]:.0f}{p_common}, {never_c} never"
                 ro_m, ro_h = mean_ci(ro)
                 rs_m, rs_h = mean_ci(rs)
                 lines.append(f"| {lab} | {_fmt(*mean_ci(_window(obj, after, 100)))} | "
-                             f"{ro_m:.0f} ± {ro_h:.0f}{p_ro}, {never} never | {common or '–'} | "
+                             f"{ro_m:.0f} ± {ro_h:.0f}{p_ro}, {never} never | {common} | "
                              f"{rs_m:.0f} ± {rs_h:.0f} | {_fmt(*mean_ci(adapt))}{p_adapt} | "
                              f"{_fmt(*mean_ci(last))}{p_last} | "
                              f"{_fmt(*mean_ci(_window(r.learn['success'], study.dialogues, 200)), pct=True)} |")
