@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from conftest import ADMIN, rate, say, start
+from server_helpers import ADMIN, rate, say, start
 
 
 def test_trial_public_face(client):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
 
-from conftest import ADMIN, rate, say, start
+from server_helpers import ADMIN, rate, say, start
 
 UTTERANCES = ["inform(type=restaurant)", "inform(food=chinese)", "inform(area=north)", "inform(pricerange=cheap)",
               "request(phone)", "request(addr)", "inform(food=italian)", "inform(area=south)"]

@@ -12,7 +12,7 @@ from pathlib import Path
 import httpx
 import pytest
 
-from conftest import ADMIN, TOKEN
+from server_helpers import ADMIN, TOKEN
 from serving import free_port, start_server
 
 pytestmark = pytest.mark.slow

@@ -7,7 +7,7 @@ from datetime import timedelta
 
 import pytest
 
-from conftest import ADMIN, say, start
+from server_helpers import ADMIN, say, start
 from server.models import DialogueSession
 
 

@@ -8,7 +8,7 @@ import json
 
 import pyarrow.parquet as pq
 
-from conftest import ADMIN, rate, say, start
+from server_helpers import ADMIN, rate, say, start
 
 RAW_IDS = ["prolific-AAA111", "prolific-BBB222", "prolific-CCC333"]
 

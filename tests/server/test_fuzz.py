@@ -7,7 +7,7 @@ import schemathesis
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from conftest import ADMIN, make_settings, start
+from server_helpers import ADMIN, make_settings, start
 from server import migrate
 from server.app import create_app
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from conftest import ADMIN, rate, say, start
+from server_helpers import ADMIN, rate, say, start
 from server import repository as repo
 
 SCRIPTS = [

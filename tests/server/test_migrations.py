@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from sqlalchemy import inspect
 
-from conftest import pg_url_or_skip  # noqa: F401
+from server_helpers import pg_url_or_skip  # noqa: F401
 from server import migrate
 from server.db import make_engine
 from server.models import Base

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
 
-from conftest import ADMIN, say, start
+from server_helpers import ADMIN, say, start
 
 
 def test_dialogue_and_concurrent_turns_on_postgresql(make_client, pg_url):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import ADMIN, rate, say, start
+from server_helpers import ADMIN, rate, say, start
 from server import engine, repository as repo
 from server.trial import ConditionConfig
 

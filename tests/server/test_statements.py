@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from conftest import rate, say, start
+from server_helpers import rate, say, start
 
 
 def _traced(client) -> list[str]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from sqlalchemy import func, select
 
-from conftest import rate, say, start
+from server_helpers import rate, say, start
 from server.models import ConsentRecord, Condition, DialogueSession, EndAnswer, Participant, PolicyUpdate, Turn
 
 

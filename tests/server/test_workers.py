@@ -9,7 +9,7 @@ from concurrent.futures import ThreadPoolExecutor
 import httpx
 import pytest
 
-from conftest import ADMIN, TOKEN
+from server_helpers import ADMIN, TOKEN
 from serving import free_port, start_server, stop_server
 
 pytestmark = pytest.mark.slow

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from conftest import assert_clean
+from nlg_helpers import assert_clean
 from dm_core.acts import Act, Item
 from dm_core.domain import DONTCARE
 from dm_core.nlg import NLG

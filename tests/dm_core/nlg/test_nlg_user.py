@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from conftest import assert_clean
+from nlg_helpers import assert_clean
 from dm_core.acts import USER_ACT_TYPES
 from dm_core.nlg import UserNLG
 

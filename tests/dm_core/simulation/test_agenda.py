@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import goal_from_venue, none_act, offer_act, oracle_dialogue
+from sim_helpers import goal_from_venue, none_act, offer_act, oracle_dialogue
 
 from dm_core.acts import parse
 from dm_core.simulation import AgendaUser, Goal, GoalConfig, UserConfig, UserProfile, task_success

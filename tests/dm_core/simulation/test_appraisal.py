@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import goal_from_venue, none_act, offer_act
+from sim_helpers import goal_from_venue, none_act, offer_act
 
 from dm_core.simulation import AgendaUser, AppraisalConfig, UserConfig, load_cues
 from dm_core.simulation.appraisal import polarize, psi

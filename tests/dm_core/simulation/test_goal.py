@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import goal_from_venue, none_act, offer_act
+from sim_helpers import goal_from_venue, none_act, offer_act
 
 from dm_core.domain import DONTCARE
 from dm_core.simulation import Goal, GoalConfig, sample_goal, task_success

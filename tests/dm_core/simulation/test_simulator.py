@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import offer_act
+from sim_helpers import offer_act
 
 from dm_core.acts import canonical
 from dm_core.simulation import (
