@@ -142,6 +142,12 @@ def _final_test_table(runs: dict[tuple[str, str], Runs], setting: Setting, prese
             *rows, ""]
 
 
+def _dialogues(times: np.ndarray) -> str:
+    """Mean ± 95% CI of per-seed dialogue counts, to the dialogue."""
+    mean, half = mean_ci(times)
+    return f"{mean:.0f} ± {half:.0f}"
+
+
 def _lam_text(lam: float) -> str:
     return "" if lam == 1 else f"{lam:g} × "
 
@@ -245,9 +251,10 @@ def write_report(study: Study, out_dir: Path) -> Path:
             after = int(study.switch["after"])
             lines += [f"After the switch to profile `{study.switch['profile']}` at dialogue {after}: dialogues until "
                       f"the {study.block}-dialogue block mean is back within 10% of its level over the 100 dialogues "
-                      f"before the switch (a seed that never gets back counts every dialogue after it), and the mean over the last 200 dialogues (objective = task return + "
-                      f"{_lam_text(study.objective_lam)}appraisal score); the objective over the 200 dialogues right after the switch measures how "
-                      f"fast a learner adapts (p: Welch's test against `{base}`):", "",
+                      "before the switch (a seed that never gets back counts every dialogue after it), and the mean "
+                      "over the last 200 dialogues (objective = task return + "
+                      f"{_lam_text(study.objective_lam)}appraisal score); the objective over the 200 dialogues right "
+                      f"after the switch measures how fast a learner adapts (p: Welch's test against `{base}`):", "",
                       f"| condition | objective, 100 before the switch | recovery (objective; p; seeds not back) "
                       f"| recovery to `{base}`'s pre-switch level (p; seeds not back) | recovery (success) "
                       "| objective, 200 after the switch (p) | objective, last 200 (p) | success, last 200 |",
@@ -271,12 +278,10 @@ def write_report(study: Study, out_dir: Path) -> Path:
                         p_common = f" ({welch(rc, ref_common)[1]:.3g})"
                         p_adapt = f" ({welch(adapt, _window(ref_obj, after + 200, 200))[1]:.3g})"
                         p_last = f" ({welch(last, _window(ref_obj, study.dialogues, 200))[1]:.3g})"
-                    common = f"{mean_ci(rc)[0]:.0f} ± {mean_ci(rc)[1]:.0f}{p_common}, {never_c} never"
-                ro_m, ro_h = mean_ci(ro)
-                rs_m, rs_h = mean_ci(rs)
+                    common = f"{_dialogues(rc)}{p_common}, {never_c} never"
                 lines.append(f"| {lab} | {_fmt(*mean_ci(_window(obj, after, 100)))} | "
-                             f"{ro_m:.0f} ± {ro_h:.0f}{p_ro}, {never} never | {common} | "
-                             f"{rs_m:.0f} ± {rs_h:.0f} | {_fmt(*mean_ci(adapt))}{p_adapt} | "
+                             f"{_dialogues(ro)}{p_ro}, {never} never | {common} | "
+                             f"{_dialogues(rs)} | {_fmt(*mean_ci(adapt))}{p_adapt} | "
                              f"{_fmt(*mean_ci(last))}{p_last} | "
                              f"{_fmt(*mean_ci(_window(r.learn['success'], study.dialogues, 200)), pct=True)} |")
             lines.append("")
