@@ -78,13 +78,25 @@ def _accepts_context(fn: Any) -> bool:
 
 
 def _rng_state(rng: np.random.Generator) -> dict[str, Any]:
-    return rng.bit_generator.state
+    """The generator's state with integers beyond 53 bits as decimal strings, which every JSON reader keeps."""
+    return _map_ints(rng.bit_generator.state, lambda i: str(i) if abs(i) >= 2 ** 53 else i)
 
 
 def _rng_from_state(state: dict[str, Any]) -> np.random.Generator:
+    """Inverse of ``_rng_state``; also takes the plain-integer form that states stored before it used."""
     bit_gen = getattr(np.random, state["bit_generator"])()
-    bit_gen.state = state
+    bit_gen.state = _map_ints(state, int, strings=True)
     return np.random.Generator(bit_gen)
+
+
+def _map_ints(x: Any, fn: Any, strings: bool = False) -> Any:
+    if isinstance(x, dict):
+        return {k: v if k == "bit_generator" else _map_ints(v, fn, strings) for k, v in x.items()}
+    if isinstance(x, (list, np.ndarray)):
+        return [_map_ints(v, fn, strings) for v in (x.tolist() if isinstance(x, np.ndarray) else x)]
+    if (isinstance(x, int) and not isinstance(x, bool)) or (strings and isinstance(x, str)):
+        return fn(x)
+    return x
 
 
 class Dialogue:

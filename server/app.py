@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import asynccontextmanager
 from pathlib import Path
 from typing import AsyncIterator
@@ -55,8 +56,10 @@ def create_app(settings: Settings, trials: TrialService | None = None, sweep: bo
                 task.cancel()
 
     app = FastAPI(title="socialdm trial server", version="0.1.0", lifespan=lifespan,
-                  description="Live trials of a HIS + KTD-Q dialogue manager learning from users' appraisals.")
+                  description="Live trials of a HIS + KTD-Q dialogue manager learning from users' appraisals.",
+                  telemetry={"tracing": False, "metrics": False, "logs": False})
     app.state.settings = settings
+    app.state.pool = ThreadPoolExecutor(settings.service_threads, thread_name_prefix="socialdm-service")
     app.state.trials = trials
     app.state.admin = AdminService(trials)
     install_error_handlers(app)

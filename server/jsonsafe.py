@@ -95,21 +95,24 @@ def _other(x: Any) -> Any:
 
 
 def dumps(obj: Any) -> str:
-    """JSON text of a value for a JSON column: orjson where it can encode it, else the json module.
+    """Valid JSON text of a value for a JSON column: non-finite floats as null, numpy as Python values.
 
-    The text parses back to the same values as ``json.dumps``'s (floats round-trip exactly in both). What orjson
-    refuses (integers beyond 64 bits, such as a generator's state) is encoded by json, member by member, so the
-    rest of a large dialogue state still goes through orjson.
+    orjson encodes what it can in one pass (NaN and ±inf as null); what it refuses (integers beyond 64 bits,
+    objects with ``to_dict``) is encoded member by member, the refused members through ``clean`` and the json
+    module, so the rest of a large value still goes through orjson.
     """
     if orjson is None:
-        return json.dumps(obj)
+        return json.dumps(clean(obj), allow_nan=False)
     try:
-        return orjson.dumps(obj, option=orjson.OPT_NON_STR_KEYS).decode()
+        return orjson.dumps(obj, option=_ORJSON).decode()
     except TypeError:
         pass
     t = type(obj)
-    if t is dict and all(type(k) is str for k in obj):
-        return "{" + ",".join(json.dumps(k) + ":" + dumps(v) for k, v in obj.items()) + "}"
+    if t is dict:
+        return "{" + ",".join(json.dumps(str(k)) + ":" + dumps(v) for k, v in obj.items()) + "}"
     if t is list or t is tuple:
         return "[" + ",".join(dumps(v) for v in obj) + "]"
-    return json.dumps(obj)
+    return json.dumps(clean(obj), allow_nan=False)
+
+
+_ORJSON = (orjson.OPT_NON_STR_KEYS | orjson.OPT_SERIALIZE_NUMPY) if orjson is not None else 0

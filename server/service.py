@@ -242,7 +242,7 @@ class TrialService:
             first = dialogue.start()
             now = utcnow()
             scenario_json = scenario.model_dump(mode="json") if scenario else None
-            saved = clean(dialogue.to_dict())
+            saved = dialogue.to_dict()
             repo.insert_session(s, dict(
                 id=session_id, trial_id=self.trial_id, condition_id=info.id, participant_id=participant_id,
                 scenario_id=scenario.id if scenario else None, scenario=scenario_json, seed=seed,
@@ -257,8 +257,9 @@ class TrialService:
 
     def _turn_row(self, session_id: str, index: int, body: TurnCreate | None, decision: Any, st: Any, version: int,
                   t0: float, received: datetime, saved: dict) -> dict[str, Any]:
-        """The values of a new turn row; its JSON columns come from ``saved``, the cleaned dialogue state, whose
-        ``last_turn`` is this system turn (cleaning it a second time costs ~0.2 ms a turn)."""
+        """The values of a new turn row; its JSON columns come from ``saved``, the dialogue state (plain values, as
+        dm_core's states are; ``jsonsafe.dumps`` stores non-finite floats as null), whose ``last_turn`` is this
+        system turn."""
         last = saved["last_turn"]
         user_nbest = None
         if body is not None and body.nbest is not None:
@@ -407,7 +408,7 @@ class TrialService:
         decision = rt.policy.choose(state, mask, engine.turn_rng(sess.seed, index, 1), explore=cfg.explore)
         version = rt.seq
         st = dialogue.respond(decision)
-        saved = clean(dialogue.to_dict())
+        saved = dialogue.to_dict()
         row = self._turn_row(sess.id, index, body, decision, st, version, t0, received, saved)
         if not (st.ended and st.ended_by in ("user", "limit")):
             self._learn(s, sess, info, rt, index - 1, terminal=False, success=False, nxt=row, appraisal=appraisal,

@@ -32,6 +32,8 @@ class Settings(BaseSettings):
     sweep_interval_s: float = 30.0
     checkpoint_every: int = 200
     sqlite_busy_timeout_ms: int = 30000
+    service_threads: int = Field(default=4, ge=1, le=256,
+                                 description="threads running participant requests (the work holds the GIL: few)")
 
     def check(self) -> None:
         """Raise SettingsError if the server must not start with these settings."""

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import asyncio
-from concurrent.futures import ThreadPoolExecutor
 from typing import Annotated, Any, Callable, TypeVar
 
 from fastapi import Depends, Request
@@ -23,14 +22,14 @@ async def _admin(request: Request) -> AdminService:
 
 Trials = Annotated[TrialService, Depends(_trials)]
 T = TypeVar("T")
-# The service's blocking calls (locks, SQL, waiting for the group commit) run here. asyncio's executor hop costs
-# ~45 µs less CPU a request than anyio's worker threads (run_in_threadpool); 40 threads, as anyio's default limit.
-_POOL = ThreadPoolExecutor(max_workers=40, thread_name_prefix="socialdm-service")
 
 
-async def in_thread(fn: Callable[..., T], *args: Any) -> T:
-    """Run a blocking service call in the service thread pool and await its result."""
-    return await asyncio.get_running_loop().run_in_executor(_POOL, fn, *args)
+async def in_thread(request: Request, fn: Callable[..., T], *args: Any) -> T:
+    """Run a blocking service call (locks, SQL, waiting for the group commit) in the app's service threads.
+
+    asyncio's executor hop costs ~45 µs less CPU a request than anyio's worker threads (run_in_threadpool).
+    """
+    return await asyncio.get_running_loop().run_in_executor(request.app.state.pool, fn, *args)
 
 
 def trials_of(request: Request) -> TrialService:

@@ -23,25 +23,25 @@ async def get_trial(trials: Trials) -> dict:
 
 @router.post("/sessions", status_code=201)
 async def create_session(body: SessionCreate, request: Request) -> dict:
-    return await in_thread(trials_of(request).create_session, body)
+    return await in_thread(request, trials_of(request).create_session, body)
 
 
 @router.post("/sessions/{session_id}/turns")
 async def take_turn(body: TurnCreate, request: Request, session_id: str = SessionId) -> dict:
-    return await in_thread(trials_of(request).take_turn, session_id, body)
+    return await in_thread(request, trials_of(request).take_turn, session_id, body)
 
 
 @router.post("/sessions/{session_id}/turns/{index}/appraisal")
 async def appraise(body: AppraisalCreate, request: Request, index: int = Path(ge=0, le=100000),
                    session_id: str = SessionId) -> dict:
-    return await in_thread(trials_of(request).appraise, session_id, index, body)
+    return await in_thread(request, trials_of(request).appraise, session_id, index, body)
 
 
 @router.post("/sessions/{session_id}/end")
 async def end_session(request: Request, body: EndCreate | None = None, session_id: str = SessionId) -> dict:
-    return await in_thread(trials_of(request).end, session_id, body or EndCreate())
+    return await in_thread(request, trials_of(request).end, session_id, body or EndCreate())
 
 
 @router.get("/sessions/{session_id}")
-async def get_session(trials: Trials, session_id: str = SessionId) -> dict:
-    return await in_thread(trials.transcript, session_id)
+async def get_session(request: Request, session_id: str = SessionId) -> dict:
+    return await in_thread(request, trials_of(request).transcript, session_id)

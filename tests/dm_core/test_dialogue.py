@@ -196,3 +196,27 @@ def test_the_bye_rule_shapes_the_mask_and_survives_a_restore(towninfo):
     assert restored.bye_rule == "always"
     with pytest.raises(ValueError, match="bye rule"):
         Dialogue(towninfo, ExpertPolicy(), bye_rule="sometimes")
+
+
+def _ints(x):
+    if isinstance(x, dict):
+        return [i for v in x.values() for i in _ints(v)]
+    if isinstance(x, list):
+        return [i for v in x for i in _ints(v)]
+    return [x] if isinstance(x, int) and not isinstance(x, bool) else []
+
+
+def test_the_state_holds_no_integer_a_json_reader_would_round(towninfo):
+    """The generator's 128-bit state travels as strings: JavaScript and orjson keep integers up to 2**53 / 2**64."""
+    dlg, _ = _run(towninfo, ["I need a hotel", "in the north"], policy=RandomPolicy(), seed=3)
+    d = dlg.to_dict()
+    assert all(abs(i) < 2 ** 53 for i in _ints(d))
+    restored = Dialogue.from_dict(json.loads(json.dumps(d)), towninfo, RandomPolicy())
+    assert restored.rng.random() == dlg.rng.random()
+
+
+def test_a_state_stored_with_the_plain_integer_generator_state_still_restores(towninfo):
+    dlg, _ = _run(towninfo, ["I need a hotel"], policy=RandomPolicy(), seed=4)
+    old = dict(dlg.to_dict(), rng=dlg.rng.bit_generator.state)
+    restored = Dialogue.from_dict(json.loads(json.dumps(old)), towninfo, RandomPolicy())
+    assert restored.rng.random() == dlg.rng.random()

@@ -1,4 +1,4 @@
-"""server.jsonsafe.clean: JSON-safe copies (non-finite floats to None, numpy to Python, keys to str)."""
+"""server.jsonsafe: JSON-safe copies (non-finite floats to None, numpy to Python, keys to str) and JSON text."""
 
 from __future__ import annotations
 
@@ -7,7 +7,10 @@ import math
 
 import numpy as np
 
-from server.jsonsafe import clean
+import pytest
+
+from server import jsonsafe
+from server.jsonsafe import clean, dumps
 
 
 class _HasDict:
@@ -37,3 +40,17 @@ def test_the_copy_is_new_and_the_input_unchanged() -> None:
     y = clean(x)
     assert y == {"a": [1.0, [2.0]], "b": [1, 2]} and y["a"] is not x["a"] and y["a"][1] is not x["a"][1]
     assert x == {"a": [1.0, [2.0]], "b": (1, 2)} and not any(isinstance(v, float) and math.isnan(v) for v in y["a"])
+
+
+_AWKWARD = {"a": float("nan"), "b": [1.0, float("inf"), np.float64("nan"), np.array([1.0, np.nan]), np.int64(3),
+                                     np.float32(2.5)], 3: 2 ** 70, "h": _HasDict(), "t": (1, 2), "s": {4}}
+
+
+@pytest.mark.parametrize("with_orjson", [True, False])
+def test_dumps_is_strict_json_of_the_clean_copy(with_orjson, monkeypatch) -> None:
+    """Whatever it is given (here: non-finite floats, numpy, a 70-bit integer, objects), the column's text is
+    JSON that a strict parser takes, and it parses to ``clean``'s copy."""
+    if not with_orjson:
+        monkeypatch.setattr(jsonsafe, "orjson", None)
+    txt = dumps(_AWKWARD)
+    assert json.loads(txt, parse_constant=lambda c: pytest.fail(f"{c} in the JSON text")) == clean(_AWKWARD)
