@@ -11,7 +11,7 @@ from server.errors import error_response
 
 
 class BodyLimit:
-    """Refuse bodies over ``max_bytes``, by Content-Length or while streaming."""
+    """Refuse bodies over ``max_bytes`` (413), by Content-Length or, for a body without one, by reading it first."""
 
     def __init__(self, app: ASGIApp, max_bytes: int) -> None:
         self.app = app
@@ -26,33 +26,27 @@ class BodyLimit:
                 try:
                     too_big = int(v) > self.max_bytes
                 except ValueError:
-                    too_big = False
+                    break
                 if too_big:
                     await self._refuse(scope, receive, send)
-                    return
+                else:  # the server reads no more than Content-Length
+                    await self.app(scope, receive, send)
+                return
+        body, more = [], True
         seen = 0
-        started = False
-
-        async def limited() -> Message:
-            nonlocal seen
+        while more:  # no Content-Length (a chunked body): read it here, up to the limit, then hand it on
             msg = await receive()
-            if msg["type"] == "http.request":
-                seen += len(msg.get("body", b""))
-                if seen > self.max_bytes:
-                    raise _TooLarge()
-            return msg
-
-        async def tracking_send(msg: Message) -> None:
-            nonlocal started
-            if msg["type"] == "http.response.start":
-                started = True
-            await send(msg)
-
-        try:
-            await self.app(scope, limited, tracking_send)
-        except _TooLarge:
-            if not started:
+            if msg["type"] != "http.request":
+                await self.app(scope, _replay([msg], receive), send)
+                return
+            body.append(msg.get("body", b""))
+            seen += len(body[-1])
+            more = msg.get("more_body", False)
+            if seen > self.max_bytes:
                 await self._refuse(scope, receive, send)
+                return
+        await self.app(scope, _replay([{"type": "http.request", "body": b"".join(body), "more_body": False}], receive),
+                       send)
 
     async def _refuse(self, scope: Scope, receive: Receive, send: Send) -> None:
         resp = error_response(413, "body_too_large", f"request body larger than {self.max_bytes} bytes",
@@ -60,8 +54,12 @@ class BodyLimit:
         await resp(scope, receive, send)
 
 
-class _TooLarge(Exception):
-    pass
+def _replay(messages: list[Message], receive: Receive) -> Receive:
+    """A receive that gives ``messages`` first, then whatever ``receive`` gives."""
+    async def replayed() -> Message:
+        return messages.pop(0) if messages else await receive()
+
+    return replayed
 
 
 class RateLimit:

@@ -78,6 +78,18 @@ def test_body_over_the_limit_is_413(make_client):
     assert body["code"] == "body_too_large"
 
 
+def test_a_streamed_body_without_length_over_the_limit_is_413(make_client):
+    c = make_client(max_body_bytes=2000)
+    sid = start(c)["session_id"]
+    chunks = (b'{"turn_id": "t", "text": "' + b"x" * 1000 + b'"}' if i == 0 else b" " * 1000 for i in range(3))
+    r = c.post(f"/api/v1/sessions/{sid}/turns", content=chunks, headers={"content-type": "application/json"})
+    assert "content-length" not in {k.lower() for k in r.request.headers}
+    assert error(r, 413)["code"] == "body_too_large"
+    small = (part for part in (b'{"turn_id": "t", ', b'"text": "hello"}'))
+    r = c.post(f"/api/v1/sessions/{sid}/turns", content=small, headers={"content-type": "application/json"})
+    assert r.status_code == 200, r.text
+
+
 def test_turn_after_the_end_is_409_and_answering_twice_is_409(client):
     sid = start(client)["session_id"]
     assert client.post(f"/api/v1/sessions/{sid}/end", json={}).status_code == 200
