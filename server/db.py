@@ -17,9 +17,6 @@ READONLY = "socialdm_readonly"
 DBAPI = "socialdm_dbapi"  # Session.info key: (dialect, DBAPI connection) of the SQLite group transaction
 
 
-JSON_CODEC = {"json_serializer": jsonsafe.dumps, "json_deserializer": jsonsafe.loads}
-
-
 def normalise_url(url: str) -> str:
     """``postgresql://`` and ``postgres://`` mean psycopg 3."""
     for prefix in ("postgres://", "postgresql://"):
@@ -37,11 +34,11 @@ def make_engine(url: str, busy_timeout_ms: int = 30000) -> Engine:
     url = normalise_url(url)
     u = make_url(url)
     if u.get_backend_name() != "sqlite":
-        return create_engine(url, pool_pre_ping=True, pool_size=10, max_overflow=10, **JSON_CODEC)
+        return create_engine(url, pool_pre_ping=True, pool_size=10, max_overflow=10, json_serializer=jsonsafe.dumps)
     if u.database and u.database != ":memory:":
         Path(u.database).expanduser().parent.mkdir(parents=True, exist_ok=True)
     engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": busy_timeout_ms / 1000},
-                           **JSON_CODEC)
+                           json_serializer=jsonsafe.dumps)
 
     @event.listens_for(engine, "connect")
     def _on_connect(dbapi_conn, _record) -> None:

@@ -116,13 +116,3 @@ def dumps(obj: Any) -> str:
 
 
 _ORJSON = (orjson.OPT_NON_STR_KEYS | orjson.OPT_SERIALIZE_NUMPY) if orjson is not None else 0
-
-
-def loads(text: str | bytes) -> Any:
-    """Parse a JSON column's text: orjson, or the json module for text orjson refuses (such as a bare NaN)."""
-    if orjson is not None:
-        try:
-            return orjson.loads(text)
-        except orjson.JSONDecodeError:
-            pass
-    return json.loads(text)

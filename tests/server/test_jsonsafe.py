@@ -54,11 +54,3 @@ def test_dumps_is_strict_json_of_the_clean_copy(with_orjson, monkeypatch) -> Non
         monkeypatch.setattr(jsonsafe, "orjson", None)
     txt = dumps(_AWKWARD)
     assert json.loads(txt, parse_constant=lambda c: pytest.fail(f"{c} in the JSON text")) == clean(_AWKWARD)
-
-
-@pytest.mark.parametrize("with_orjson", [True, False])
-def test_loads_reads_what_dumps_wrote_and_the_json_module_s_nan(with_orjson, monkeypatch) -> None:
-    if not with_orjson:
-        monkeypatch.setattr(jsonsafe, "orjson", None)
-    assert jsonsafe.loads(dumps(_AWKWARD)) == clean(_AWKWARD)
-    assert math.isnan(jsonsafe.loads('{"x": NaN}')["x"])
