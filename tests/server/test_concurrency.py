@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import threading
+import time
 from concurrent.futures import ThreadPoolExecutor
 
-from server_helpers import ADMIN, rate, say, start
+import pytest
+
+from server_helpers import ADMIN, make_settings, rate, say, start
 
 UTTERANCES = ["inform(type=restaurant)", "inform(food=chinese)", "inform(area=north)", "inform(pricerange=cheap)",
               "request(phone)", "request(addr)", "inform(food=italian)", "inform(area=south)"]
@@ -53,3 +57,27 @@ def test_two_app_instances_on_one_database_share_sessions_and_policy(make_client
         assert [t["index"] for t in log["turns"]] == list(range(len(log["turns"])))
         learned += sum(t["update_seq"] is not None for t in log["turns"])
     assert social["updates"] == social["policy_version"] == learned
+
+
+@pytest.mark.parametrize("threads", [2, 8])
+def test_participant_requests_run_on_the_configured_service_threads(make_client, threads):
+    c = make_client(service_threads=threads)
+    sid = start(c)["session_id"]
+    trials = c.app.state.trials
+    seen, real = set(), trials.transcript
+
+    def recording(session_id):
+        seen.add(threading.current_thread().name)
+        time.sleep(0.05)
+        return real(session_id)
+
+    trials.transcript = recording
+    with ThreadPoolExecutor(max_workers=8) as pool:
+        assert all(r.status_code == 200 for r in pool.map(lambda _: c.get(f"/api/v1/sessions/{sid}"), range(16)))
+    assert all(name.startswith("socialdm-service") for name in seen)
+    assert len(seen) == 2 if threads == 2 else len(seen) > 2
+
+
+def test_service_threads_must_be_positive():
+    with pytest.raises(ValueError):
+        make_settings("sqlite://", service_threads=0)
