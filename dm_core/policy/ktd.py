@@ -101,24 +101,35 @@ def chol_downdate(chol: np.ndarray, w: np.ndarray, rest: float, col_block: int =
     t = rest + np.concatenate((np.cumsum(w2[::-1])[::-1][1:], [0.0]))
     t_prev = t + w2
     d = np.sqrt(t / t_prev)
-    e = w / np.sqrt(t * t_prev)
+    ne = -(w / np.sqrt(t * t_prev))
+    n = col_block
+    first = p - (p - 1) // n * n
+    nb = (p - first) // n
+    blocks = np.empty((nb, n + 1, n))  # M[J, J] with −e_J as an extra row, for every full block at once
+    if nb:
+        wb, eb = w[first:].reshape(nb, n), ne[first:].reshape(nb, n)
+        np.multiply(wb[:, :, None], eb[:, None, :], out=blocks[:, :n])
+        blocks[:, :n] *= _strict_lower(n)
+        diag = np.arange(n)
+        blocks[:, diag, diag] = d[first:].reshape(nb, n)
+        blocks[:, n] = eb
+    head = np.empty((first + 1, first))
+    np.multiply.outer(w[:first], ne[:first], out=head[:first])
+    head[:first] *= _strict_lower(first)
+    head.flat[:first * (first + 1):first + 1] = d[:first]
+    head[first] = ne[:first]
     out = np.empty_like(chol)
-    first = p - (p - 1) // col_block * col_block
-    bounds = [0, *range(first, p + 1, col_block)]
     acc = np.zeros(p)
-    for j0, j1 in zip(bounds[-2::-1], bounds[:0:-1]):
-        n = j1 - j0
-        m = np.empty((n + 1, n))
-        np.multiply.outer(w[j0:j1], -e[j0:j1], out=m[:n])
-        m[:n] *= _strict_lower(n)
-        m.flat[:n * (n + 1):n + 1] = d[j0:j1]
-        m[n] = -e[j0:j1]
-        a = np.empty((p - j0, n + 1))
-        a[:, :n] = chol[j0:, j0:j1]
-        a[:, n] = acc[j0:]
-        out[j0:, j0:j1] = a @ m
-        out[:j0, j0:j1] = 0.0
-        acc[j0:] += a[:, :n] @ w[j0:j1]
+    buf = np.empty((p, n + 1))
+    for b in range(nb, -1, -1):
+        j0, k = (0, first) if b == 0 else (first + (b - 1) * n, n)
+        a = buf[:p - j0] if k == n else np.empty((p - j0, k + 1))
+        a[:, :k] = chol[j0:, j0:j0 + k]
+        a[:, k] = acc[j0:]
+        np.matmul(a, head if b == 0 else blocks[b - 1], out=out[j0:, j0:j0 + k])
+        out[:j0, j0:j0 + k] = 0.0
+        if b:
+            acc[j0:] += a[:, :k] @ w[j0:j0 + k]
     return out
 
 
