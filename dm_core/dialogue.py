@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import inspect
 from dataclasses import dataclass, field, replace
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -89,7 +89,7 @@ def _rng_from_state(state: dict[str, Any]) -> np.random.Generator:
     return np.random.Generator(bit_gen)
 
 
-def _map_ints(x: Any, fn: Any, strings: bool = False) -> Any:
+def _map_ints(x: Any, fn: Callable[[Any], Any], strings: bool = False) -> Any:
     if isinstance(x, dict):
         return {k: v if k == "bit_generator" else _map_ints(v, fn, strings) for k, v in x.items()}
     if isinstance(x, (list, np.ndarray)):

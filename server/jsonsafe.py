@@ -13,6 +13,7 @@ try:
 except ImportError:  # optional (the server extra installs it): json.dumps does the same, ~5-10x slower
     orjson = None
 
+_ORJSON = (orjson.OPT_NON_STR_KEYS | orjson.OPT_SERIALIZE_NUMPY) if orjson is not None else 0
 _PLAIN = (str, int, bool, type(None))
 
 
@@ -113,6 +114,3 @@ def dumps(obj: Any) -> str:
     if t is list or t is tuple:
         return "[" + ",".join(dumps(v) for v in obj) + "]"
     return json.dumps(clean(obj), allow_nan=False)
-
-
-_ORJSON = (orjson.OPT_NON_STR_KEYS | orjson.OPT_SERIALIZE_NUMPY) if orjson is not None else 0
