@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+import time
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Callable, Iterator
@@ -68,17 +69,19 @@ class Database:
     block runs in a savepoint of a shared ``BEGIN IMMEDIATE`` transaction, and a committer thread commits
     (one fsync) whatever blocks finished while the previous commit was on disk. ``durable()`` waits for the
     commit of the calling thread's last block, so a reply sent after it survives kill -9. On PostgreSQL each
-    block is its own transaction, committed on leaving it.
+    block is its own transaction, committed on leaving it. With ``commit_delay_ms``, a commit that other requests'
+    blocks are about to join waits that long for them (as PostgreSQL's ``commit_delay``), so that more of them
+    share one fsync.
     """
 
-    def __init__(self, url: str, busy_timeout_ms: int = 30000) -> None:
+    def __init__(self, url: str, busy_timeout_ms: int = 30000, commit_delay_ms: float = 0.0) -> None:
         self.engine = make_engine(url, busy_timeout_ms)
         self.write: sessionmaker[Session] = sessionmaker(self.engine, expire_on_commit=False)
         self.read: sessionmaker[Session] = sessionmaker(
             self.engine.execution_options(**{READONLY: True}), expire_on_commit=False)
         self.on_failed_commit: list[Callable[[], None]] = []
         self._local = threading.local()
-        self._group: _GroupCommit | None = _GroupCommit(self) if self.sqlite else None
+        self._group: _GroupCommit | None = _GroupCommit(self, commit_delay_ms / 1000.0) if self.sqlite else None
 
     @contextmanager
     def writing(self, wait: bool = True) -> Iterator[Session]:
@@ -114,8 +117,9 @@ class Database:
 class _GroupCommit:
     """The shared SQLite write transaction and the thread that commits it."""
 
-    def __init__(self, db: Database) -> None:
+    def __init__(self, db: Database, delay_s: float = 0.0) -> None:
         self.db = db
+        self.delay_s = max(0.0, float(delay_s))
         self.lock = threading.Lock()
         self.mutex = threading.Lock()  # guards the counters below
         self.work = threading.Condition(self.mutex)  # the committer waits here for finished units
@@ -124,6 +128,7 @@ class _GroupCommit:
         self.epoch = 1
         self.committed = 0
         self.pending = 0
+        self.active = 0  # units started (or waiting for the lock) and not finished
         self.failed: dict[int, str] = {}
         self.stopping = False
         self.thread = threading.Thread(target=self._run, name="sqlite-group-commit", daemon=True)
@@ -138,36 +143,46 @@ class _GroupCommit:
         (their rows may be gone). The session's ``info[DBAPI]`` lets the repository run its prebuilt
         statements on the connection directly.
         """
-        with self.lock:
-            if self.session is None:
-                s = self.db.write()
+        with self.mutex:
+            self.active += 1
+        done = False
+        try:
+            with self.lock:
+                if self.session is None:
+                    s = self.db.write()
+                    try:
+                        conn = s.connection()  # BEGIN IMMEDIATE
+                        s.info[DBAPI] = (conn.dialect, conn.connection.dbapi_connection)
+                    except BaseException:
+                        s.rollback()
+                        s.close()
+                        raise
+                    self.session = s
+                s = self.session
+                raw = s.info[DBAPI][1]
+                raw.execute("SAVEPOINT unit")
                 try:
-                    conn = s.connection()  # BEGIN IMMEDIATE
-                    s.info[DBAPI] = (conn.dialect, conn.connection.dbapi_connection)
-                except BaseException:
-                    s.rollback()
-                    s.close()
-                    raise
-                self.session = s
-            s = self.session
-            raw = s.info[DBAPI][1]
-            raw.execute("SAVEPOINT unit")
-            try:
-                yield s, self.epoch
-                s.flush()
-                raw.execute("RELEASE unit")
-            except BaseException:
-                try:
-                    raw.execute("ROLLBACK TO unit")
+                    yield s, self.epoch
+                    s.flush()
                     raw.execute("RELEASE unit")
-                except Exception:
-                    pass
-                s.expunge_all()
-                raise
-            finally:
+                except BaseException:
+                    try:
+                        raw.execute("ROLLBACK TO unit")
+                        raw.execute("RELEASE unit")
+                    except Exception:
+                        pass
+                    s.expunge_all()
+                    raise
+                finally:
+                    with self.mutex:
+                        self.active -= 1
+                        done = True
+                        self.pending += 1
+                        self.work.notify()
+        finally:
+            if not done:
                 with self.mutex:
-                    self.pending += 1
-                    self.work.notify()
+                    self.active -= 1
 
     def wait(self, epoch: int) -> None:
         with self.mutex:
@@ -184,6 +199,9 @@ class _GroupCommit:
                     self.work.wait()
                 if self.stopping and not self.pending:
                     return
+                join = self.delay_s > 0 and self.active > 0 and not self.stopping
+            if join:
+                time.sleep(self.delay_s)  # outside the lock: the units in flight finish and join this commit
             with self.lock:
                 epoch, why = self.epoch, None
                 s, self.session = self.session, None

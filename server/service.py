@@ -68,7 +68,7 @@ class TrialService:
         self.settings = settings
         self.config = config
         self.base = base
-        self.db = db or Database(settings.database_url, settings.sqlite_busy_timeout_ms)
+        self.db = db or Database(settings.database_url, settings.sqlite_busy_timeout_ms, settings.commit_delay_ms)
         self.domain: Domain = load_domain(config.domain if "/" not in config.domain else str(base / config.domain))
         problems = check_scenarios(config, self.domain)
         if problems:
