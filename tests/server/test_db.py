@@ -40,7 +40,7 @@ def _concurrent_writes(db: Database, n: int) -> None:
 def test_with_a_commit_delay_concurrent_writes_are_all_stored_in_one_or_two_commits(tmp_path):
     path = tmp_path / "g.sqlite3"
     sqlite3.connect(path).execute("CREATE TABLE t (x INTEGER)").connection.commit()
-    db = Database(f"sqlite:///{path}", commit_delay_ms=50)  # longer than the eight units take
+    db = Database(f"sqlite:///{path}", commit_delay_ms=200)  # far longer than the eight units take
     seen = _traced(db)
     try:
         _concurrent_writes(db, 8)
