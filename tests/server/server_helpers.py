@@ -69,3 +69,16 @@ def say(client: TestClient, sid: str, turn_id: str, acts: str | None = None, tex
 def rate(client: TestClient, sid: str, index: int, feedback_id: str, value: int = 1):
     return client.post(f"/api/v1/sessions/{sid}/turns/{index}/appraisal",
                        json={"feedback_id": feedback_id, "value": value})
+
+
+def trace_sql(engine: Any) -> list[str]:
+    """Every statement SQLite runs on connections ``engine`` opens from now on (SQLite's own trace callback)."""
+    from sqlalchemy import event
+
+    seen: list[str] = []
+
+    @event.listens_for(engine, "connect")
+    def _trace(dbapi_conn, _record) -> None:
+        dbapi_conn.set_trace_callback(seen.append)
+
+    return seen

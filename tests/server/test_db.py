@@ -6,19 +6,10 @@ import sqlite3
 import threading
 import time
 
-from sqlalchemy import event, text
+from server_helpers import trace_sql
+from sqlalchemy import text
 
 from server.db import Database
-
-
-def _traced(db: Database) -> list[str]:
-    seen: list[str] = []
-
-    @event.listens_for(db.engine, "connect")
-    def _trace(dbapi_conn, _record) -> None:
-        dbapi_conn.set_trace_callback(seen.append)
-
-    return seen
 
 
 def _concurrent_writes(db: Database, n: int) -> None:
@@ -41,7 +32,7 @@ def test_with_a_commit_delay_concurrent_writes_are_all_stored_in_one_or_two_comm
     path = tmp_path / "g.sqlite3"
     sqlite3.connect(path).execute("CREATE TABLE t (x INTEGER)").connection.commit()
     db = Database(f"sqlite:///{path}", commit_delay_ms=200)  # far longer than the eight units take
-    seen = _traced(db)
+    seen = trace_sql(db.engine)
     try:
         _concurrent_writes(db, 8)
         commits = sum(1 for q in seen if q.strip().upper() == "COMMIT")

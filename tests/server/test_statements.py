@@ -2,22 +2,15 @@
 
 from __future__ import annotations
 
-from server_helpers import rate, say, start
+from server_helpers import rate, say, start, trace_sql
 
 
 def _traced(client) -> list[str]:
     """Every statement SQLite runs on the app's connections from now on (the pool is reopened to trace it)."""
-    seen: list[str] = []
     db = client.app.state.trials.db
     db.durable()
     db.engine.pool.dispose()
-    from sqlalchemy import event
-
-    @event.listens_for(db.engine, "connect")
-    def _trace(dbapi_conn, _record) -> None:
-        dbapi_conn.set_trace_callback(seen.append)
-
-    return seen
+    return trace_sql(db.engine)
 
 
 def test_a_learning_turn_is_ten_statements_plus_its_group_commit(client):
