@@ -16,7 +16,7 @@ COPY dm_core ./dm_core
 COPY server ./server
 COPY migrations ./migrations
 COPY web ./web
-RUN pip install ".[server]" && mkdir -p /data && chown socialdm:socialdm /data
+RUN pip install . && mkdir -p /data && chown socialdm:socialdm /data
 
 USER socialdm
 VOLUME ["/data"]
