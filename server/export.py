@@ -1,4 +1,5 @@
-"""Streamed exports of the turn log (JSONL, CSV, Parquet): one row per turn, participants by pseudonym only."""
+"""Streamed exports (JSONL, CSV, Parquet) of two tables: one row per turn, and one row per session with the
+participant's end answers and completion code; participants by pseudonym only."""
 
 from __future__ import annotations
 
@@ -10,10 +11,10 @@ from typing import Any, Iterator
 
 from server import repository as repo
 from server.db import Database
-from server.models import DialogueSession, Turn
+from server.models import DialogueSession, EndAnswer, Turn
 
-SCHEMA_VERSION = 1
-COLUMNS: list[tuple[str, str]] = [
+SCHEMA_VERSION = 2
+TURN_COLUMNS: list[tuple[str, str]] = [
     ("trial_id", "string"), ("condition", "string"), ("session_id", "string"), ("participant", "string"),
     ("scenario_id", "string"), ("turn_index", "int64"), ("input_kind", "string"), ("user_text", "string"),
     ("user_nbest", "json"), ("parsed_acts", "json"), ("belief", "json"), ("summary_state", "json"),
@@ -23,7 +24,14 @@ COLUMNS: list[tuple[str, str]] = [
     ("created_at", "string"), ("session_success", "bool"), ("session_ended_by", "string"),
     ("session_turns", "int64"), ("session_started_at", "string"),
 ]
-COLUMN_NAMES = [c for c, _ in COLUMNS]
+SESSION_COLUMNS: list[tuple[str, str]] = [
+    ("trial_id", "string"), ("condition", "string"), ("session_id", "string"), ("participant", "string"),
+    ("scenario_id", "string"), ("started_at", "string"), ("ended_at", "string"), ("ended_by", "string"),
+    ("expired", "bool"), ("success", "bool"), ("answered", "bool"), ("answer_task_success", "bool"),
+    ("answer_rating", "int64"), ("answer_comment", "string"), ("completion_code", "string"), ("turns", "int64"),
+    ("appraisals_pos", "int64"), ("appraisals_neg", "int64"), ("task_return", "float64"),
+]
+TABLES = {"turns": TURN_COLUMNS, "sessions": SESSION_COLUMNS}
 MEDIA_TYPES = {"jsonl": "application/x-ndjson", "csv": "text/csv; charset=utf-8",
                "parquet": "application/vnd.apache.parquet"}
 
@@ -32,7 +40,7 @@ def _iso(d: datetime | None) -> str | None:
     return d.isoformat() if d else None
 
 
-def _row(sess: DialogueSession, t: Turn, names: dict[int, str], pseudonyms: dict[int, str]) -> dict[str, Any]:
+def _turn_row(sess: DialogueSession, t: Turn, names: dict[int, str], pseudonyms: dict[int, str]) -> dict[str, Any]:
     return {
         "trial_id": sess.trial_id, "condition": names.get(sess.condition_id), "session_id": sess.id,
         "participant": pseudonyms.get(sess.participant_id), "scenario_id": sess.scenario_id, "turn_index": t.index,
@@ -46,16 +54,36 @@ def _row(sess: DialogueSession, t: Turn, names: dict[int, str], pseudonyms: dict
     }
 
 
-def rows(db: Database, batch: int = 500, **filters: Any) -> Iterator[dict[str, Any]]:
-    """Export rows, read in batches in a fresh read transaction per batch."""
+def _session_row(sess: DialogueSession, answer: EndAnswer | None, names: dict[int, str], pseudonyms: dict[int, str],
+                 counts: dict[str, tuple[int, int]]) -> dict[str, Any]:
+    pos, neg = counts.get(sess.id, (0, 0))
+    return {
+        "trial_id": sess.trial_id, "condition": names.get(sess.condition_id), "session_id": sess.id,
+        "participant": pseudonyms.get(sess.participant_id), "scenario_id": sess.scenario_id,
+        "started_at": _iso(sess.started_at), "ended_at": _iso(sess.ended_at), "ended_by": sess.ended_by,
+        "expired": sess.expired, "success": sess.success if sess.finalized else None, "answered": sess.answered,
+        "answer_task_success": answer.task_success if answer else None, "answer_rating": answer.rating if answer else None,
+        "answer_comment": answer.comment if answer else None, "completion_code": sess.completion_code,
+        "turns": sess.turns, "appraisals_pos": pos, "appraisals_neg": neg, "task_return": sess.task_return,
+    }
+
+
+def rows(db: Database, table: str = "turns", batch: int = 500, **filters: Any) -> Iterator[dict[str, Any]]:
+    """The rows of ``table``, read in batches in a fresh read transaction per batch."""
     with db.read.begin() as s:
         names = repo.condition_names(s)
     offset = 0
     while True:
         with db.read.begin() as s:
-            chunk = repo.export_batch(s, batch, offset, **filters)
-            pseud = repo.pseudonyms(s, sorted({sess.participant_id for sess, _ in chunk}))
-            out = [_row(sess, t, names, pseud) for sess, t in chunk]
+            if table == "sessions":
+                chunk = repo.export_session_batch(s, batch, offset, **filters)
+                pseud = repo.pseudonyms(s, sorted({sess.participant_id for sess, _ in chunk}))
+                counts = repo.appraisal_counts(s, [sess.id for sess, _ in chunk])
+                out = [_session_row(sess, answer, names, pseud, counts) for sess, answer in chunk]
+            else:
+                chunk = repo.export_batch(s, batch, offset, **filters)
+                pseud = repo.pseudonyms(s, sorted({sess.participant_id for sess, _ in chunk}))
+                out = [_turn_row(sess, t, names, pseud) for sess, t in chunk]
         if not out:
             return
         yield from out
@@ -64,22 +92,22 @@ def rows(db: Database, batch: int = 500, **filters: Any) -> Iterator[dict[str, A
             return
 
 
-def _flat(row: dict[str, Any]) -> dict[str, Any]:
-    kinds = dict(COLUMNS)
+def _flat(row: dict[str, Any], kinds: dict[str, str]) -> dict[str, Any]:
     return {k: (json.dumps(v) if kinds[k] == "json" and v is not None else v) for k, v in row.items()}
 
 
-def stream_jsonl(it: Iterator[dict]) -> Iterator[bytes]:
+def stream_jsonl(it: Iterator[dict], columns: list[tuple[str, str]]) -> Iterator[bytes]:
     for r in it:
         yield (json.dumps(r, ensure_ascii=False) + "\n").encode()
 
 
-def stream_csv(it: Iterator[dict]) -> Iterator[bytes]:
+def stream_csv(it: Iterator[dict], columns: list[tuple[str, str]]) -> Iterator[bytes]:
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMN_NAMES)
+    kinds = dict(columns)
+    w = csv.DictWriter(buf, fieldnames=list(kinds))
     w.writeheader()
     for i, r in enumerate(it, 1):
-        w.writerow(_flat(r))
+        w.writerow(_flat(r, kinds))
         if i % 200 == 0:
             yield buf.getvalue().encode()
             buf.seek(0)
@@ -87,27 +115,28 @@ def stream_csv(it: Iterator[dict]) -> Iterator[bytes]:
     yield buf.getvalue().encode()
 
 
-def _arrow_schema():
+def _arrow_schema(columns: list[tuple[str, str]]):
     import pyarrow as pa
 
     types = {"string": pa.string(), "json": pa.string(), "int64": pa.int64(), "float64": pa.float64(), "bool": pa.bool_()}
-    return pa.schema([(c, types[k]) for c, k in COLUMNS],
+    return pa.schema([(c, types[k]) for c, k in columns],
                      metadata={"socialdm_schema_version": str(SCHEMA_VERSION)})
 
 
-def stream_parquet(it: Iterator[dict], batch: int = 1000) -> Iterator[bytes]:
+def stream_parquet(it: Iterator[dict], columns: list[tuple[str, str]], batch: int = 1000) -> Iterator[bytes]:
     """Parquet written in row groups of ``batch`` rows; bytes are yielded as each group is flushed."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    schema = _arrow_schema()
+    schema = _arrow_schema(columns)
+    kinds = dict(columns)
     sink = io.BytesIO()
     writer = pq.ParquetWriter(sink, schema)
     pending: list[dict] = []
 
     def flush() -> bytes:
         if pending:
-            writer.write_table(pa.Table.from_pylist([_flat(r) for r in pending], schema=schema))
+            writer.write_table(pa.Table.from_pylist([_flat(r, kinds) for r in pending], schema=schema))
             pending.clear()
         data = sink.getvalue()
         sink.seek(0)
@@ -123,10 +152,19 @@ def stream_parquet(it: Iterator[dict], batch: int = 1000) -> Iterator[bytes]:
     yield data + sink.getvalue()
 
 
+STREAMS = {"jsonl": stream_jsonl, "csv": stream_csv, "parquet": stream_parquet}
+
+
+def stream(db: Database, table: str, format: str, filters: dict[str, Any]) -> Iterator[bytes]:
+    """The bytes of ``table`` in ``format``."""
+    return STREAMS[format](rows(db, table, **filters), TABLES[table])
+
+
 def manifest(db: Database, filters: dict[str, Any]) -> dict[str, Any]:
+    """Row counts (``rows``: turn rows; ``sessions``: session rows) and both tables' columns."""
     with db.read.begin() as s:
         n_rows, n_sessions = repo.count_export(s, **filters)
     return {"schema_version": SCHEMA_VERSION, "exported_at": datetime.now(timezone.utc).isoformat(), "rows": n_rows,
             "sessions": n_sessions, "filters": {k: (v.isoformat() if isinstance(v, datetime) else v)
                                                 for k, v in filters.items() if v is not None},
-            "columns": [{"name": c, "type": k} for c, k in COLUMNS]}
+            "tables": {name: {"columns": [{"name": c, "type": k} for c, k in cols]} for name, cols in TABLES.items()}}

@@ -1,13 +1,14 @@
-"""ASGI middleware: request body size limit (413) and a per-client-IP rate limit (429)."""
+"""ASGI middleware: request body size limit (413) and rate limits per session and on creating sessions (429)."""
 
 from __future__ import annotations
 
 import threading
 import time
 
+from starlette.responses import JSONResponse
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from server.errors import error_response
+from server.errors import TooManyRequests, error_response
 
 
 class BodyLimit:
@@ -62,17 +63,18 @@ def _replay(messages: list[Message], receive: Receive) -> Receive:
     return replayed
 
 
-class RateLimit:
-    """A token bucket per client IP over ``/api/``: ``per_minute`` requests a minute, bursts up to that."""
+class Buckets:
+    """Token buckets by key: ``per_minute`` requests a minute each, bursts up to that; 0 lets everything through."""
 
-    def __init__(self, app: ASGIApp, per_minute: int) -> None:
-        self.app = app
+    def __init__(self, per_minute: int) -> None:
         self.per_minute = per_minute
-        self._buckets: dict[str, tuple[float, float]] = {}
+        self._buckets: dict[object, tuple[float, float]] = {}
         self._lock = threading.Lock()
 
-    def allow(self, key: str) -> float:
+    def allow(self, key: object) -> float:
         """0 if allowed, else seconds until a token is available."""
+        if self.per_minute <= 0:
+            return 0.0
         rate = self.per_minute / 60.0
         now = time.monotonic()
         with self._lock:
@@ -86,15 +88,40 @@ class RateLimit:
             self._buckets[key] = (tokens, now)
             return (1.0 - tokens) / rate
 
+
+def too_many(wait: float, message: str) -> JSONResponse:
+    """The 429 reply, with Retry-After."""
+    e = TooManyRequests(message, wait)
+    return error_response(e.status, e.code, e.message, e.details, e.headers)
+
+
+SESSIONS = "/api/v1/sessions"
+
+
+class RateLimit:
+    """Per-session and session-creation limits (docs/server.md).
+
+    Requests on one session (``/api/v1/sessions/{id}/...``) share that session's bucket, so participants behind
+    one address (a lab, a university's NAT) do not share a limit; only creating a session is limited by client
+    IP. Other routes are not limited here (admin routes need the token).
+    """
+
+    def __init__(self, app: ASGIApp, per_session: int, sessions_per_ip: int) -> None:
+        self.app = app
+        self.sessions = Buckets(per_session)
+        self.creations = Buckets(sessions_per_ip)
+
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] != "http" or self.per_minute <= 0 or not scope.get("path", "").startswith("/api/"):
-            await self.app(scope, receive, send)
-            return
-        client = scope.get("client")
-        wait = self.allow(client[0] if client else "unknown")
+        path = scope.get("path", "") if scope["type"] == "http" else ""
+        wait = 0.0
+        if path == SESSIONS and scope.get("method") == "POST":
+            client = scope.get("client")
+            wait = self.creations.allow(client[0] if client else "unknown")
+            message = "too many new sessions from this address; try again shortly"
+        elif path.startswith(SESSIONS + "/"):
+            wait = self.sessions.allow(path[len(SESSIONS) + 1:].split("/", 1)[0])
+            message = "too many requests on this session; slow down"
         if wait > 0:
-            resp = error_response(429, "rate_limited", "too many requests from this address; slow down",
-                                  {"retry_after_s": round(wait, 3)}, headers={"Retry-After": str(max(1, round(wait)))})
-            await resp(scope, receive, send)
+            await too_many(wait, message)(scope, receive, send)
             return
         await self.app(scope, receive, send)

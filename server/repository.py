@@ -505,7 +505,9 @@ def filter_sessions(*, trial_id: str | None = None, condition_id: int | None = N
 
 
 def list_sessions(s: Session, limit: int, offset: int, **filters: Any) -> Sequence[DialogueSession]:
-    q = filter_sessions(**filters).order_by(DialogueSession.started_at, DialogueSession.id).limit(limit).offset(offset)
+    """The filtered sessions, newest first."""
+    q = (filter_sessions(**filters).order_by(DialogueSession.started_at.desc(), DialogueSession.id.desc())
+         .limit(limit).offset(offset))
     return s.scalars(q).all()
 
 
@@ -534,4 +536,14 @@ def export_batch(s: Session, batch: int, offset: int, **filters: Any) -> list[tu
     q = (select(DialogueSession, Turn).join(Turn, Turn.session_id == DialogueSession.id)
          .where(DialogueSession.id.in_(select(sub.c.id)))
          .order_by(DialogueSession.started_at, DialogueSession.id, Turn.index).limit(batch).offset(offset))
+    return [(r[0], r[1]) for r in s.execute(q).all()]
+
+
+def export_session_batch(s: Session, batch: int, offset: int,
+                         **filters: Any) -> list[tuple[DialogueSession, EndAnswer | None]]:
+    """One batch of the filtered sessions with their end answers (None if unanswered), oldest first."""
+    sub = filter_sessions(**filters).with_only_columns(DialogueSession.id).subquery()
+    q = (select(DialogueSession, EndAnswer).outerjoin(EndAnswer, EndAnswer.session_id == DialogueSession.id)
+         .where(DialogueSession.id.in_(select(sub.c.id)))
+         .order_by(DialogueSession.started_at, DialogueSession.id).limit(batch).offset(offset))
     return [(r[0], r[1]) for r in s.execute(q).all()]

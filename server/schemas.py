@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 
 def _storable(v: str) -> str:
@@ -15,6 +15,13 @@ def _storable(v: str) -> str:
         v.encode("utf-8")
     except UnicodeEncodeError:
         raise ValueError("must be valid Unicode text (no lone surrogates)") from None
+    return v
+
+
+def _integer(v: object) -> object:
+    """A JSON integer only: ``true``, ``1.0`` and ``"1"`` are not the number 1 here."""
+    if type(v) is not int:
+        raise ValueError("must be the integer 1 or -1")
     return v
 
 
@@ -33,14 +40,17 @@ class SessionCreate(_Body):
     consent_version: Str | None = Field(default=None, max_length=64)
 
 
+Probability = Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False, strict=True)]  # true is not 1.0
+
+
 class Hypothesis(_Body):
     transcript: Str
-    confidence: float = Field(ge=0.0, le=1.0, allow_inf_nan=False)
+    confidence: Probability
 
 
 class ActHypothesis(_Body):
     acts: Str = Field(max_length=2000)
-    score: float = Field(ge=0.0, le=1.0, allow_inf_nan=False)
+    score: Probability
 
 
 class TurnCreate(_Body):
@@ -69,7 +79,7 @@ class TurnCreate(_Body):
 
 class AppraisalCreate(_Body):
     feedback_id: Str = Id
-    value: Literal[1, -1]
+    value: Annotated[Literal[1, -1], BeforeValidator(_integer)]
 
 
 class EndCreate(_Body):

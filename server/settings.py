@@ -27,7 +27,13 @@ class Settings(BaseSettings):
     max_text_chars: int = 500
     max_nbest: int = 10
     max_body_bytes: int = 64 * 1024
-    rate_limit_per_minute: int = 600
+    rate_limit_per_minute: int = Field(default=120, ge=0,
+                                       description="requests a minute on one session; 0 turns every rate limit off")
+    sessions_per_ip_per_minute: int = Field(default=120, ge=0,
+                                            description="sessions one client IP may start a minute; 0: no limit")
+    sessions_per_participant_per_minute: int = Field(default=6, ge=0,
+                                                     description="sessions one participant_id may start a minute")
+    metrics_public: bool = Field(default=False, description="serve /metrics without the admin token")
     idle_timeout_s: int | None = Field(default=None, description="overrides the trial's idle timeout")
     sweep_interval_s: float = 30.0
     checkpoint_every: int = 200

@@ -77,14 +77,13 @@ def _filters(trial_id: str | None, condition_id: int | None, since: datetime | N
 
 
 @router.get("/export")
-def export_turns(admin: Admin, format: Literal["jsonl", "csv", "parquet"] = "jsonl", trial_id: str | None = None,
+def export_table(admin: Admin, table: Literal["turns", "sessions"] = "turns",
+                 format: Literal["jsonl", "csv", "parquet"] = "jsonl", trial_id: str | None = None,
                  condition_id: FilterId = None, since: datetime | None = None,
                  until: datetime | None = None) -> StreamingResponse:
-    rows = export.rows(admin.db, **_filters(trial_id, condition_id, since, until))
-    body = {"jsonl": export.stream_jsonl, "csv": export.stream_csv, "parquet": export.stream_parquet}[format](rows)
-    name = f"socialdm-turns.{format}"
+    body = export.stream(admin.db, table, format, _filters(trial_id, condition_id, since, until))
     return StreamingResponse(body, media_type=export.MEDIA_TYPES[format],
-                             headers={"Content-Disposition": f'attachment; filename="{name}"'})
+                             headers={"Content-Disposition": f'attachment; filename="socialdm-{table}.{format}"'})
 
 
 @router.get("/export/manifest")

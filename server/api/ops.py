@@ -7,6 +7,8 @@ from fastapi.responses import JSONResponse, Response
 from prometheus_client import CONTENT_TYPE_LATEST
 from sqlalchemy import text
 
+from server.auth import require_admin
+
 router = APIRouter(tags=["ops"])
 
 
@@ -22,4 +24,8 @@ def healthz(request: Request) -> JSONResponse:
 
 @router.get("/metrics")
 def metrics(request: Request) -> Response:
+    """Prometheus metrics; they count sessions per condition, so they need the admin token unless
+    ``SOCIALDM_METRICS_PUBLIC=1``."""
+    if not request.app.state.settings.metrics_public:
+        require_admin(request)
     return Response(request.app.state.trials.metrics.render(), media_type=CONTENT_TYPE_LATEST)

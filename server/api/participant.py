@@ -10,6 +10,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Path, Request
 
 from server.api.deps import Trials, in_thread, trials_of
+from server.errors import TooManyRequests
 from server.schemas import AppraisalCreate, EndCreate, SessionCreate, TurnCreate
 
 router = APIRouter(prefix="/api/v1", tags=["participant"])
@@ -23,6 +24,10 @@ async def get_trial(trials: Trials) -> dict:
 
 @router.post("/sessions", status_code=201)
 async def create_session(body: SessionCreate, request: Request) -> dict:
+    if body.participant_id is not None:
+        wait = request.app.state.participant_starts.allow(body.participant_id)
+        if wait > 0:
+            raise TooManyRequests("too many new sessions for this participant; try again shortly", wait)
     return await in_thread(request, trials_of(request).create_session, body)
 
 

@@ -124,9 +124,15 @@ def test_health_and_metrics(client):
     assert client.get("/healthz").json() == {"status": "ok", "database": "ok"}
     sid = start(client)["session_id"]
     say(client, sid, "t1", acts="inform(type=bar)")
-    m = client.get("/metrics")
-    assert m.status_code == 200
+    assert client.get("/metrics").status_code == 401
+    assert client.get("/metrics", headers={"Authorization": "Bearer wrong"}).status_code == 403
+    m = client.get("/metrics", headers=ADMIN)
+    assert m.status_code == 200 and m.headers["content-type"].startswith("text/plain")
     assert "socialdm_turns_total" in m.text and "socialdm_turn_latency_seconds_bucket" in m.text
+
+
+def test_metrics_are_public_only_when_configured(make_client):
+    assert make_client(metrics_public=True).get("/metrics").status_code == 200
 
 
 def test_openapi_is_served(client):

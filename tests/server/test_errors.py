@@ -32,6 +32,10 @@ def test_unknown_session_and_turn_are_404(client):
     {"turn_id": "t"},
     {"turn_id": "t", "nbest": []},
     {"turn_id": "t", "nbest": [{"transcript": "hi", "confidence": 2.0}]},
+    {"turn_id": "t", "nbest": [{"transcript": "hi", "confidence": -0.1}]},
+    {"turn_id": "t", "nbest": [{"transcript": "hi", "confidence": True}]},
+    {"turn_id": "t", "acts": [{"acts": "hello()", "score": True}]},
+    {"turn_id": "t", "acts": [{"acts": "hello()", "score": 1.5}]},
     {"turn_id": "t", "acts": [{"acts": "inform(food=", "score": 0.5}]},
     {"turn_id": "t", "acts": [{"acts": "hello()", "score": 0.7}, {"acts": "bye()", "score": 0.7}]},
     {"turn_id": "", "text": "hi"},
@@ -50,9 +54,45 @@ def test_non_json_body_is_422(client):
     error(r, 422)
 
 
+def test_non_finite_confidences_are_422(client):
+    sid = start(client)["session_id"]
+    for value in ("NaN", "Infinity", "-Infinity"):
+        body = '{"turn_id": "t", "nbest": [{"transcript": "hi", "confidence": %s}]}' % value
+        r = client.post(f"/api/v1/sessions/{sid}/turns", content=body, headers={"content-type": "application/json"})
+        error(r, 422)
+    assert say(client, sid, "ok", acts="inform(type=bar)").json()["index"] == 1
+
+
+def test_invalid_utf8_is_422(client):
+    r = client.post("/api/v1/sessions", content=b'{"consent_version": "\xff1"}',
+                    headers={"content-type": "application/json"})
+    assert error(r, 422)["code"] == "invalid_utf8"
+
+
+@pytest.mark.parametrize("method,path,allow", [
+    ("DELETE", "/api/v1/sessions", {"POST"}),
+    ("GET", "/api/v1/sessions", {"POST"}),
+    ("PUT", "/api/v1/trial", {"GET"}),
+    ("GET", "/api/v1/sessions/abc/turns", {"POST"}),
+    ("DELETE", "/api/v1/admin/trials", {"GET"}),
+    ("POST", "/", {"GET", "HEAD"}),
+])
+def test_a_wrong_method_is_405_with_the_routes_allow_header(client, method, path, allow):
+    r = client.request(method, path, headers=ADMIN)
+    error(r, 405)
+    assert {m.strip() for m in r.headers["allow"].split(",")} == allow
+
+
+def test_the_participant_page_is_served_and_only_its_files(client):
+    assert client.get("/").headers["content-type"].startswith("text/html")
+    assert client.get("/app.js").status_code == 200
+    error(client.get("/__init__.py"), 404)
+    error(client.get("/api/v1/unknown"), 404)
+
+
 def test_bad_appraisal_values_are_422(client):
     sid = start(client)["session_id"]
-    for v in (0, 2, "up", None):
+    for v in (0, 2, "up", None, True, 1.0, "1", -1.0):
         error(client.post(f"/api/v1/sessions/{sid}/turns/0/appraisal", json={"feedback_id": "f", "value": v}), 422)
 
 
@@ -119,13 +159,35 @@ def test_idle_session_is_410_and_counted_as_failure(client):
     assert row["success"] is False
 
 
-def test_rate_limit_is_429(make_client):
-    c = make_client(rate_limit_per_minute=3)
-    codes = [c.get("/api/v1/trial").status_code for _ in range(5)]
+def test_the_rate_limit_is_per_session_not_per_address(make_client):
+    c = make_client(rate_limit_per_minute=3, sessions_per_ip_per_minute=100)
+    a, b = start(c)["session_id"], start(c)["session_id"]
+    codes = [c.get(f"/api/v1/sessions/{a}").status_code for _ in range(4)]
     assert codes[:3] == [200, 200, 200] and codes[3] == 429
-    r = c.get("/api/v1/trial")
-    error(r, 429)
-    assert "retry-after" in {k.lower() for k in r.headers}
+    r = say(c, a, "t1", acts="inform(type=bar)")
+    assert error(r, 429)["details"]["retry_after_s"] > 0 and int(r.headers["retry-after"]) >= 1
+    assert [c.get(f"/api/v1/sessions/{b}").status_code for _ in range(3)] == [200, 200, 200]
+    assert [c.get("/api/v1/trial").status_code for _ in range(10)] == [200] * 10
+
+
+def test_only_starting_sessions_is_limited_by_address(make_client):
+    c = make_client(rate_limit_per_minute=100, sessions_per_ip_per_minute=2)
+    start(c), start(c)
+    r = c.post("/api/v1/sessions", json={"consent_version": "1"})
+    assert error(r, 429)["code"] == "rate_limited" and "retry-after" in r.headers
+
+
+def test_one_participant_id_cannot_start_sessions_without_limit(make_client):
+    c = make_client(rate_limit_per_minute=100, sessions_per_ip_per_minute=100, sessions_per_participant_per_minute=2)
+    start(c, participant_id="P1"), start(c, participant_id="P1")
+    error(c.post("/api/v1/sessions", json={"consent_version": "1", "participant_id": "P1"}), 429)
+    start(c, participant_id="P2")
+
+
+def test_no_rate_limit_at_all_with_zero(make_client):
+    c = make_client(rate_limit_per_minute=0, sessions_per_ip_per_minute=1, sessions_per_participant_per_minute=1)
+    for _ in range(3):
+        start(c, participant_id="P1")
 
 
 @pytest.mark.parametrize("path", ["/api/v1/admin/trials", "/api/v1/admin/conditions", "/api/v1/admin/sessions",

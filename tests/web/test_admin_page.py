@@ -144,3 +144,58 @@ def test_parquet_export_downloads_with_the_token(page, live_server, api, admin_a
     path = tmp_path / "export.parquet"
     dl.value.save_as(path)
     assert pq.read_table(path).num_rows == manifest["rows"]
+
+
+def test_the_documented_admin_address_without_a_slash_opens_the_dashboard(page, live_server):
+    response = page.goto(f"{live_server}/admin")
+    assert response.ok and page.url == f"{live_server}/admin/"
+    expect(page.get_by_label("Admin token")).to_be_visible()
+
+
+def test_the_sessions_table_downloads_from_the_dashboard(page, live_server, api, admin_api, admin_token, tmp_path):
+    sid, _ = make_session(api)
+    ended = api.post(f"/sessions/{sid}/end", json={"task_success": True, "rating": 5}).json()
+    sign_in(page, live_server, admin_token)
+    manifest = admin_api.get("/export/manifest").json()
+    page.get_by_label("Table").select_option("sessions")
+    with page.expect_download() as dl:
+        page.get_by_role("button", name="Download CSV").click()
+    assert dl.value.suggested_filename == "socialdm-sessions.csv"
+    path = tmp_path / dl.value.suggested_filename
+    dl.value.save_as(path)
+    rows = list(csv.DictReader(io.StringIO(path.read_text())))
+    names = [c["name"] for c in manifest["tables"]["sessions"]["columns"]]
+    assert len(rows) == manifest["sessions"] and list(rows[0]) == names
+    mine = next(r for r in rows if r["session_id"] == sid)
+    assert mine["completion_code"] == ended["completion_code"] and mine["answer_rating"] == "5"
+
+
+def test_the_belief_view_names_excluded_values_without_a_double_negative(page, live_server, api, admin_token):
+    trial = api.get("/trial").json()
+    sid = api.post("/sessions", json={"consent_version": str(trial["consent"]["version"]),
+                                      "condition": "expert"}).json()["session_id"]
+    for act in ("inform(type=restaurant)", "deny(food=chinese)"):
+        r = api.post(f"/sessions/{sid}/turns", json={"turn_id": str(uuid.uuid4()), "acts": [{"acts": act, "score": 0.9}]})
+        assert r.status_code == 200, r.text
+    sign_in(page, live_server, admin_token)
+    page.locator(f"#sessions tr[data-session='{sid}']").get_by_role("button").click()
+    turn = page.locator("#transcript .turn[data-index='2']")
+    expect(turn).to_contain_text("food ∉ {chinese}")
+    assert "not food" not in turn.inner_text()
+
+
+def test_api_docs_render_with_every_outside_address_blocked(page, live_server):
+    outside: list[str] = []
+
+    def only_local(route):
+        if route.request.url.startswith(live_server):
+            route.continue_()
+        else:
+            outside.append(route.request.url)
+            route.abort()
+
+    page.route("**/*", only_local)
+    page.goto(f"{live_server}/docs")
+    expect(page.locator(".opblock").first).to_be_visible()
+    assert page.locator(".opblock").count() >= 15
+    assert outside == []

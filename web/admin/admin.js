@@ -260,14 +260,16 @@ function exportFilters() {
 
 async function loadManifest() {
   const m = await api.get("/export/manifest", exportFilters());
-  $("manifest").textContent = `${m.rows} rows from ${m.sessions} sessions match (schema ${m.schema_version}).`;
+  $("manifest").textContent = `${m.rows} turn rows from ${m.sessions} sessions match (schema ${m.schema_version}).`;
 }
 
 async function doExport(format) {
   clearError();
   const stamp = new Date().toISOString().slice(0, 10);
+  const table = $("x-table").value;
   await guarded(async () => {
-    const { name, size } = await api.download("/export", { format, ...exportFilters() }, `socialdm-export-${stamp}.${format}`);
+    const { name, size } = await api.download("/export", { table, format, ...exportFilters() },
+      `socialdm-${table}-${stamp}.${format}`);
     $("manifest").textContent = `Downloaded ${name} (${size.toLocaleString()} bytes).`;
   });
 }

@@ -69,7 +69,7 @@ function beliefBlock(belief) {
       return h("li", {},
         h("span", { class: "score" }, fmt.num(hy.prob ?? hy.p, 3)), " ",
         h("code", {}, goalText(hy.goal)),
-        excl && excl.length ? h("span", { class: "muted" }, ` · not ${excl.map(([k, v]) => `${k}∉{${[].concat(v).join(",")}}`).join(" ")}`) : null,
+        excl && excl.length ? h("span", { class: "muted" }, ` · ${excl.map(([k, v]) => `${k} ∉ {${[].concat(v).join(", ")}}`).join(", ")}`) : null,
         hy.last_user_act ? h("span", { class: "muted" }, ` · last act ${hy.last_user_act}`) : null);
     })));
 }
