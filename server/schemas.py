@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+from datetime import datetime, timezone
 from typing import Annotated, Literal
 
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
@@ -25,7 +27,23 @@ def _integer(v: object) -> object:
     return v
 
 
+def _iso_text(v: object) -> object:
+    """A date-time filter is ISO 8601 text: a bare number (``0.5``) is not read as seconds since 1970."""
+    if isinstance(v, str) and not re.match(r"\d{4}-\d{2}-\d{2}", v):
+        raise ValueError("must be an ISO 8601 date-time such as 2026-01-31T00:00:00Z")
+    return v
+
+
+def _utc(d: datetime) -> datetime:
+    """Naive times are UTC; a time whose UTC form is out of range is refused, not a server error."""
+    try:
+        return d.replace(tzinfo=timezone.utc) if d.tzinfo is None else d.astimezone(timezone.utc)
+    except OverflowError:
+        raise ValueError("date-time out of range") from None
+
+
 Str = Annotated[str, AfterValidator(_storable)]
+Timestamp = Annotated[datetime, BeforeValidator(_iso_text), AfterValidator(_utc)]
 Id = Field(min_length=1, max_length=128)
 
 

@@ -11,7 +11,7 @@ from fastapi.responses import StreamingResponse
 from server import export
 from server.api.deps import Admin
 from server.auth import require_admin
-from server.schemas import RollbackCreate, SnapshotCreate
+from server.schemas import RollbackCreate, SnapshotCreate, Timestamp
 
 MAX_ID = 2**31 - 1
 ConditionId = Annotated[int, Path(ge=1, le=MAX_ID)]
@@ -61,8 +61,8 @@ def rollback(condition_id: ConditionId, body: RollbackCreate, admin: Admin) -> d
 
 @router.get("/sessions")
 def sessions(admin: Admin, condition_id: FilterId = None,
-             outcome: Literal["success", "failure", "open"] | None = None, since: datetime | None = None,
-             until: datetime | None = None, limit: int = Query(100, ge=1, le=1000), offset: int = Query(0, ge=0, le=10**9)) -> list[dict]:
+             outcome: Literal["success", "failure", "open"] | None = None, since: Timestamp | None = None,
+             until: Timestamp | None = None, limit: int = Query(100, ge=1, le=1000), offset: int = Query(0, ge=0, le=10**9)) -> list[dict]:
     return admin.sessions(condition_id=condition_id, outcome=outcome, since=since, until=until, limit=limit,
                           offset=offset)
 
@@ -79,8 +79,8 @@ def _filters(trial_id: str | None, condition_id: int | None, since: datetime | N
 @router.get("/export")
 def export_table(admin: Admin, table: Literal["turns", "sessions"] = "turns",
                  format: Literal["jsonl", "csv", "parquet"] = "jsonl", trial_id: str | None = None,
-                 condition_id: FilterId = None, since: datetime | None = None,
-                 until: datetime | None = None) -> StreamingResponse:
+                 condition_id: FilterId = None, since: Timestamp | None = None,
+                 until: Timestamp | None = None) -> StreamingResponse:
     body = export.stream(admin.db, table, format, _filters(trial_id, condition_id, since, until))
     return StreamingResponse(body, media_type=export.MEDIA_TYPES[format],
                              headers={"Content-Disposition": f'attachment; filename="socialdm-{table}.{format}"'})
@@ -88,5 +88,5 @@ def export_table(admin: Admin, table: Literal["turns", "sessions"] = "turns",
 
 @router.get("/export/manifest")
 def export_manifest(admin: Admin, trial_id: str | None = None, condition_id: FilterId = None,
-                    since: datetime | None = None, until: datetime | None = None) -> dict:
+                    since: Timestamp | None = None, until: Timestamp | None = None) -> dict:
     return export.manifest(admin.db, _filters(trial_id, condition_id, since, until))

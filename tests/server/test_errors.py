@@ -215,3 +215,10 @@ def test_lone_surrogates_are_refused_not_a_server_error(client, field):
     path, body = bodies[field]
     r = client.post(path, content=json.dumps(body), headers={"content-type": "application/json"})
     assert r.status_code == 422 and field in r.json()["error"]["message"]
+
+
+@pytest.mark.parametrize("value", ["0.5", "1700000000", "0001-01-01T00:00:00+01:00", "tomorrow"])
+def test_a_date_filter_is_iso_text_in_range(client, value):
+    for path in ("/api/v1/admin/sessions", "/api/v1/admin/export", "/api/v1/admin/export/manifest"):
+        error(client.get(path, params={"until": value}, headers=ADMIN), 422)
+    assert client.get("/api/v1/admin/sessions", params={"until": "2999-01-01T00:00:00Z"}, headers=ADMIN).status_code == 200
