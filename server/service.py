@@ -201,7 +201,8 @@ class TrialService:
 
     def public(self) -> dict:
         c = self.config
-        return {"trial_id": c.trial_id, "name": c.name, "domain": c.domain,
+        return {"trial_id": c.trial_id, "title": c.title, "domain": c.domain,
+                "crowd": {"id_params": c.crowd.id_params, "completion_url": c.crowd.completion_url},
                 "consent": {"text": c.consent.text, "version": c.consent.version, "required": c.consent.required},
                 "instructions": c.instructions, "conditions": [x.name for x in c.conditions],
                 "limits": {"max_text_chars": self.max_text_chars, "max_nbest": self.max_nbest,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import tomllib
 from pathlib import Path
 from typing import Any, Literal
@@ -77,6 +78,23 @@ class Consent(_Strict):
     required: bool = True
 
 
+class Crowd(_Strict):
+    """How participants arrive (a crowd platform's id in the page address) and where the thanks page sends them."""
+
+    id_params: list[str] = Field(default_factory=lambda: ["PROLIFIC_PID", "participant_id"], max_length=10,
+                                 description="query parameters read, in order, for the participant's own id")
+    completion_url: str | None = Field(default=None, pattern=r"^https?://\S+$",
+                                       description="the thanks page links here; {code} becomes the completion code")
+
+    @field_validator("id_params")
+    @classmethod
+    def _names(cls, v: list[str]) -> list[str]:
+        bad = [n for n in v if not re.fullmatch(r"[A-Za-z0-9_.-]{1,64}", n)]
+        if bad:
+            raise ValueError(f"id_params must be plain query parameter names: {bad}")
+        return v
+
+
 class Limits(_Strict):
     max_text_chars: int | None = Field(default=None, ge=1)
     max_nbest: int | None = Field(default=None, ge=1)
@@ -86,13 +104,16 @@ class TrialConfig(_Strict):
     """A whole trial: domain, conditions, scenarios, consent, limits."""
 
     trial_id: str = Field(pattern=r"^[A-Za-z0-9_.-]{1,64}$")
-    name: str
+    name: str = Field(description="the researcher's name for the trial (dashboard, exports); participants never see it")
+    title: str = Field(default="A conversation study", min_length=1, max_length=200,
+                       description="the participant page's heading: neutral, it must not tell what is manipulated")
     domain: str = "towninfo"
     instructions: str = ""
     idle_timeout_s: int = Field(default=600, ge=1)
     max_turns: int = Field(default=30, ge=1)
     consent: Consent = Field(default_factory=Consent)
     limits: Limits = Field(default_factory=Limits)
+    crowd: Crowd = Field(default_factory=Crowd)
     conditions: list[ConditionConfig] = Field(min_length=1)
     scenarios: list[Scenario] = Field(default_factory=list)
 

@@ -10,6 +10,8 @@ def test_trial_public_face(client):
     assert r.status_code == 200
     t = r.json()
     assert t["trial_id"] == "towninfo-demo" and t["domain"] == "towninfo"
+    assert t["title"] == "TownInfo: find a place in town" and "name" not in t
+    assert t["crowd"] == {"id_params": ["PROLIFIC_PID", "participant_id"], "completion_url": None}
     assert set(t["conditions"]) == {"baseline", "social"}
     assert t["consent"]["version"] == "1" and t["consent"]["text"]
     assert t["limits"]["max_text_chars"] > 0 and t["limits"]["idle_timeout_s"] > 0

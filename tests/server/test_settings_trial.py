@@ -54,6 +54,8 @@ def test_yaml_trial_and_unsatisfiable_scenario(tmp_path):
     'trial_id = "x"\nname = "x"\n[[conditions]]\nname = "a"\nktd = { eta = -1.0 }\n',
     'trial_id = "x"\nname = "x"\n[[conditions]]\nname = "a"\nexploration = { kind = "softmax" }\n',
     'trial_id = "x"\nname = "x"\n[[conditions]]\nname = "a"\nlearner = "expert"\nktd = { eta = 0.001 }\n',
+    'trial_id = "x"\nname = "x"\n[crowd]\nid_params = ["a b"]\n[[conditions]]\nname = "a"\n',
+    'trial_id = "x"\nname = "x"\n[crowd]\ncompletion_url = "javascript:alert(1)"\n[[conditions]]\nname = "a"\n',
     'this is not toml',
 ])
 def test_bad_trial_configs_are_refused(tmp_path, text):
@@ -81,3 +83,19 @@ def test_a_condition_explores_and_learns_as_its_config_says_whatever_its_startin
     restored = engine.restore_policy(adaptive.to_dict(), domain)  # the stored version-0 state keeps the settings
     assert isinstance(restored.exploration, EpsilonGreedy) and restored.learner.config.eta == 0.001
     assert plain.exploration.kind == "bonus" and plain.learner.config.eta == 0.0
+
+
+def test_the_default_trial_shows_participants_a_neutral_title():
+    cfg, _ = load_trial()
+    assert cfg.title != cfg.name
+    assert not any(w in cfg.title.lower() for w in ("apprais", "learn", "social", "feedback", "rating", "condition"))
+    assert cfg.crowd.id_params == ["PROLIFIC_PID", "participant_id"] and cfg.crowd.completion_url is None
+
+
+def test_crowd_settings_are_read(tmp_path):
+    p = tmp_path / "t.toml"
+    p.write_text('trial_id = "x"\nname = "x"\ntitle = "Plan an evening"\n[crowd]\nid_params = ["workerId"]\n'
+                 'completion_url = "https://example.org/done?cc={code}"\n[[conditions]]\nname = "a"\n')
+    cfg, _ = load_trial(p)
+    assert cfg.title == "Plan an evening" and cfg.crowd.id_params == ["workerId"]
+    assert cfg.crowd.completion_url == "https://example.org/done?cc={code}"

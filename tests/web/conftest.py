@@ -23,6 +23,8 @@ EXTERNAL = os.environ.get("SOCIALDM_WEB_BASE_URL")  # test an already running se
 ADMIN_TOKEN = os.environ["SOCIALDM_ADMIN_TOKEN"] if EXTERNAL else "web-test-token-9f3b2c"
 EXPERT = "expert"  # the condition name the tests ask for when they need predictable replies
 CHROMIUM = os.environ.get("SOCIALDM_CHROMIUM", "/usr/bin/chromium")
+LONG_TITLE = "TownInfo: find a restaurant, a bar or a hotel in town and ask what you need to know about it"
+COMPLETION_URL = "https://crowd.example.org/submissions/complete?cc={code}"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update"]
 
 
@@ -40,7 +42,8 @@ def _serve_command(port: int, trial: Path) -> list[str]:
 
 def _test_trial(folder: Path) -> Path:
     """The demo trial plus a condition run by the handcrafted expert, so that a test can ask for a
-    dialogue manager that behaves the same every time (the learning conditions explore)."""
+    dialogue manager that behaves the same every time (the learning conditions explore); a title long
+    enough to wrap on a phone and a crowd platform's completion address."""
     import tomllib
 
     import yaml
@@ -48,6 +51,8 @@ def _test_trial(folder: Path) -> Path:
 
     cfg = tomllib.loads(DEFAULT_TRIAL.read_text(encoding="utf-8"))
     cfg["trial_id"] = "towninfo-web-test"
+    cfg["title"] = LONG_TITLE
+    cfg["crowd"]["completion_url"] = COMPLETION_URL
     cfg["conditions"].append({"name": EXPERT, "learner": "expert", "learning": False})
     path = folder / "trial.yaml"
     path.write_text(yaml.safe_dump(cfg, sort_keys=False), encoding="utf-8")

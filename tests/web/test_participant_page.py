@@ -348,3 +348,70 @@ def test_rejected_turn_shows_the_api_message_and_keeps_the_text(page, live_serve
     expect(page.get_by_role("alert")).to_have_text(message)
     expect(box).to_have_value("a cheap restaurant")
     expect(page.locator("#log .msg.user")).to_have_count(0)
+
+
+def test_long_text_is_never_cut_and_the_limit_is_said(page, live_server, api, admin_api):
+    give_consent(page, live_server, None, "s1", api)
+    limit = api.get("/trial").json()["limits"]["max_text_chars"]
+    box, counter, send = page.get_by_label("Your message"), page.locator("#counter"), page.locator("#send")
+    box.fill("a cheap restaurant")
+    expect(counter).to_be_hidden()
+    box.fill("x" * (limit - 20))
+    expect(counter).to_be_visible()
+    expect(counter).to_have_text(f"{limit - 20} / {limit} characters")
+    pasted = ("I would like a cheap chinese restaurant please " * 20)[: limit + 60]
+    box.fill(pasted)
+    expect(box).to_have_value(pasted)
+    expect(counter).to_contain_text(f"{limit + 60} / {limit}")
+    expect(counter).to_contain_text("over the limit")
+    expect(send).to_be_disabled()
+    box.press("Enter")
+    expect(page.locator("#log .msg.user")).to_have_count(0)
+    sid = session_id(page)
+    assert len(admin_api.get(f"/sessions/{sid}").json()["turns"]) == 1
+    box.fill(pasted[:limit])
+    expect(counter).to_contain_text("you have reached the limit")
+    expect(send).to_be_enabled()
+    box.press("Enter")
+    expect(page.locator("#log .msg.system")).to_have_count(2)
+    assert admin_api.get(f"/sessions/{sid}").json()["turns"][1]["user_text"] == pasted[:limit].strip()
+
+
+def test_a_crowd_platforms_id_in_the_address_is_stored_as_its_pseudonym(page, live_server, api, admin_api):
+    consent = str(api.get("/trial").json()["consent"]["version"])
+    for name, value in (("PROLIFIC_PID", "5f1e2d3c4b5a697887766554"), ("participant_id", "lab-desk-07")):
+        page.goto(f"{live_server}/?{name}={value}&scenario_id=s1&condition=expert")
+        page.evaluate("localStorage.clear()")
+        page.reload()
+        with page.expect_response(lambda r: r.url.endswith("/api/v1/sessions") and r.request.method == "POST") as resp:
+            page.get_by_role("button", name="I agree", exact=True).click()
+        assert resp.value.request.post_data_json["participant_id"] == value
+        stored = admin_api.get(f"/sessions/{resp.value.json()['session_id']}").json()["participant"]
+        again = api.post("/sessions", json={"consent_version": consent, "participant_id": value}).json()
+        assert stored == again["participant_id"] and stored.startswith("p-") and value not in stored
+
+
+def test_the_thanks_page_links_to_the_completion_address_with_the_code(page, live_server, api):
+    give_consent(page, live_server, None, "s1", api)
+    page.get_by_role("button", name="I'm done").click()
+    code = finish_questionnaire(page, None, success=False, rating=3)
+    link = page.get_by_role("link", name="Finish the study")
+    expect(link).to_be_visible()
+    template = api.get("/trial").json()["crowd"]["completion_url"]
+    expect(link).to_have_attribute("href", template.replace("{code}", code))
+
+
+def test_the_header_shows_the_neutral_title_whole_on_a_phone(page, live_server, api, admin_api):
+    from browser_helpers import PHONE
+
+    page.set_viewport_size(PHONE)
+    title = api.get("/trial").json()["title"]
+    page.goto(f"{live_server}/")
+    brand = page.locator("#trial-name")
+    expect(brand).to_have_text(title)
+    box = brand.evaluate("e => ({sw: e.scrollWidth, cw: e.clientWidth, h: e.getBoundingClientRect().height,"
+                         " line: parseFloat(getComputedStyle(e).lineHeight)})")
+    assert box["sw"] <= box["cw"] and box["h"] > 1.5 * box["line"]
+    assert page.evaluate("document.documentElement.scrollWidth") <= PHONE["width"]
+    name = next(t["name"] for t in admin_api.get("/trials").json() if t["running"])
+    assert name not in page.locator("body").inner_text() and name != title

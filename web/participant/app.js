@@ -10,7 +10,8 @@ const $ = (id) => document.getElementById(id);
 const els = Object.fromEntries(
   ["error", "trial-name", "consent-text", "consent-version", "agree", "instructions", "start", "log", "typing",
    "status", "composer", "message", "send", "mic", "voice", "voice-label", "done", "ended-panel", "to-questions",
-   "questionnaire", "submit-questions", "comment", "code", "copy-code", "over-text", "new-session", "main"]
+   "questionnaire", "submit-questions", "comment", "code", "copy-code", "finish", "over-text", "new-session", "main",
+   "counter"]
     .map((id) => [id, $(id)]),
 );
 
@@ -190,9 +191,40 @@ function rate_(li, value) {
 
 // ---------- turns ----------
 
+function maxChars() {
+  return s.trial?.limits?.max_text_chars ?? 0;
+}
+
+function chars(text) {
+  return [...text].length; // code points, as the server counts them
+}
+
+function tooLong() {
+  const limit = maxChars();
+  return limit > 0 && chars(els.message.value) > limit;
+}
+
+// Near the limit a counter shows; past it the message says so and Send waits: text is never cut.
+function updateCounter() {
+  const limit = maxChars();
+  const n = chars(els.message.value);
+  const over = limit > 0 && n > limit;
+  els.counter.hidden = !limit || n < Math.floor(limit * 0.8);
+  els.counter.classList.toggle("over", over);
+  if (over) {
+    els.counter.textContent = `${n} / ${limit} characters: that is over the limit of ${limit}. ` +
+      "Please shorten your message to send it.";
+  } else if (n === limit) {
+    els.counter.textContent = `${n} / ${limit} characters: you have reached the limit.`;
+  } else {
+    els.counter.textContent = `${n} / ${limit} characters`;
+  }
+  els.send.disabled = s.inFlight || s.ended || over || Boolean(s.retry);
+}
+
 function setBusy(busy) {
   s.inFlight = busy;
-  els.send.disabled = busy || s.ended;
+  els.send.disabled = busy || s.ended || tooLong();
   els.mic.disabled = busy || s.ended;
   els.typing.hidden = !busy;
   els.log.setAttribute("aria-busy", String(busy));
@@ -233,6 +265,7 @@ async function deliver(turn) {
     } else {
       turn.bubble.remove();
       if (!turn.spoken) els.message.value = turn.text;
+      updateCounter();
       showError(err.message);
     }
     return;
@@ -330,6 +363,9 @@ function questionsView() {
 function thanksView(code) {
   show("thanks");
   els.code.textContent = code || "—";
+  const url = s.trial?.crowd?.completion_url;
+  els.finish.hidden = !url || !code;
+  if (url && code) els.finish.href = url.replaceAll("{code}", encodeURIComponent(code));
   $("thanks-title").setAttribute("tabindex", "-1");
   $("thanks-title").focus();
 }
@@ -352,7 +388,7 @@ async function startSession() {
   els.agree.disabled = true;
   const body = {};
   if (s.trial?.consent?.version != null) body.consent_version = String(s.trial.consent.version);
-  const pid = query("participant_id", "PROLIFIC_PID", "pid");
+  const pid = query(...(s.trial?.crowd?.id_params ?? ["PROLIFIC_PID", "participant_id"]));
   const condition = query("condition");
   const scenario = query("scenario_id", "scenario");
   if (pid) body.participant_id = pid;
@@ -473,9 +509,10 @@ function wire() {
   els.composer.addEventListener("submit", (e) => {
     e.preventDefault();
     const text = els.message.value.trim();
-    if (!text || s.inFlight || s.retry) return;
+    if (!text || s.inFlight || s.retry || tooLong()) return;
     els.message.value = "";
     autosize();
+    updateCounter();
     send({ text }, text);
   });
   els.message.addEventListener("keydown", (e) => {
@@ -487,6 +524,7 @@ function wire() {
   els.message.addEventListener("input", () => {
     voice.stop();
     autosize();
+    updateCounter();
   });
   els.done.addEventListener("click", questionsView);
   els["to-questions"].addEventListener("click", questionsView);
@@ -568,9 +606,9 @@ async function main() {
     return;
   }
   const t = s.trial;
-  if (t.name) {
-    els["trial-name"].textContent = t.name;
-    document.title = t.name;
+  if (t.title) {
+    els["trial-name"].textContent = t.title;
+    document.title = t.title;
   }
   paragraphs(els["consent-text"], t.consent?.text);
   els["consent-version"].textContent = t.consent?.version ?? "";
@@ -578,7 +616,6 @@ async function main() {
     "You will chat with an automatic town guide. Type (or speak) to it as you would to a person. " +
     "After each of its replies, tell it how it did with the thumbs up or thumbs down buttons. " +
     "Press “I'm done” when you have what you need.");
-  if (t.limits?.max_text_chars) els.message.maxLength = t.limits.max_text_chars;
   wire();
   const id = remembered();
   if (id && (await resume(id))) return;
