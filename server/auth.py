@@ -4,13 +4,17 @@ from __future__ import annotations
 
 import hmac
 
-from fastapi import Request
+from fastapi import Depends, Request
+from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
 from server.errors import Forbidden, Unauthorized
 
+# Declares the bearer scheme in the OpenAPI schema; the check itself is check_admin's.
+bearer = HTTPBearer(auto_error=False, scheme_name="adminToken", description="SOCIALDM_ADMIN_TOKEN")
 
-def require_admin(request: Request) -> None:
-    """Dependency of every admin route."""
+
+def check_admin(request: Request) -> None:
+    """Raise 401 without a bearer token, 403 with a wrong one."""
     header = request.headers.get("authorization", "")
     scheme, _, token = header.partition(" ")
     if not header or scheme.lower() != "bearer" or not token.strip():
@@ -18,3 +22,8 @@ def require_admin(request: Request) -> None:
     expected = request.app.state.settings.admin_token or ""
     if not expected or not hmac.compare_digest(token.strip().encode(), expected.encode()):
         raise Forbidden("the admin token is wrong", code="wrong_token")
+
+
+def require_admin(request: Request, _: HTTPAuthorizationCredentials | None = Depends(bearer)) -> None:
+    """Dependency of every admin route."""
+    check_admin(request)

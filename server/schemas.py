@@ -1,10 +1,12 @@
-"""Request bodies of the REST API (docs/api.md); replies are plain JSON dicts built by the services."""
+"""Request bodies of the REST API (docs/api.md), the error body, and the error statuses each route documents.
+
+Replies are plain JSON dicts built by the services."""
 
 from __future__ import annotations
 
 import re
 from datetime import datetime, timezone
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
@@ -42,7 +44,21 @@ def _utc(d: datetime) -> datetime:
         raise ValueError("date-time out of range") from None
 
 
-Str = Annotated[str, AfterValidator(_storable)]
+# What a participant's words must hold beyond blanks. Explicit, so that the OpenAPI pattern and the check agree.
+BLANKS = "\t\n\v\f\r \x1c-\x1f\x85\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000\ufeff"
+_NO_NUL = "^[^\\u0000]*$"
+_NOT_BLANK = f"^[^\\u0000]*[^\\u0000{BLANKS}][^\\u0000]*$"
+_HAS_WORDS = re.compile(f"[^{BLANKS}]")
+
+
+def _words(v: str) -> str:
+    if not _HAS_WORDS.search(v):
+        raise ValueError("must not be empty or only blanks")
+    return v
+
+
+Str = Annotated[str, AfterValidator(_storable), Field(json_schema_extra={"pattern": _NO_NUL})]
+Words = Annotated[str, AfterValidator(_storable), AfterValidator(_words), Field(json_schema_extra={"pattern": _NOT_BLANK})]
 Timestamp = Annotated[datetime, BeforeValidator(_iso_text), AfterValidator(_utc)]
 Id = Field(min_length=1, max_length=128)
 
@@ -71,23 +87,25 @@ class ActHypothesis(_Body):
     score: Probability
 
 
-class TurnCreate(_Body):
-    """Exactly one of typed ``text``, an ASR ``nbest`` list, or a user-act N-best ``acts``."""
+def _one_input(schema: dict[str, Any]) -> None:
+    """The exactly-one-of rule in the schema: one of the three is given and not null."""
+    schema["oneOf"] = [{"required": [k], "properties": {k: {"not": {"type": "null"}}}} for k in ("text", "nbest", "acts")]
 
+
+class TurnCreate(_Body):
+    """Exactly one of typed ``text`` (not blank), an ASR ``nbest`` list, or a user-act N-best ``acts``."""
+
+    model_config = ConfigDict(extra="forbid", json_schema_extra=_one_input)
     turn_id: Str = Id
-    text: Str | None = None
-    nbest: list[Hypothesis] | None = None
-    acts: list[ActHypothesis] | None = None
+    text: Words | None = None
+    nbest: list[Hypothesis] | None = Field(default=None, min_length=1)
+    acts: list[ActHypothesis] | None = Field(default=None, min_length=1)
 
     @model_validator(mode="after")
     def _exactly_one(self) -> "TurnCreate":
         given = [k for k in ("text", "nbest", "acts") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(f"give exactly one of text, nbest, acts (got {given or 'none'})")
-        if self.nbest is not None and not self.nbest:
-            raise ValueError("nbest must not be empty")
-        if self.acts is not None and not self.acts:
-            raise ValueError("acts must not be empty")
         return self
 
     @property
@@ -112,3 +130,28 @@ class SnapshotCreate(_Body):
 
 class RollbackCreate(_Body):
     snapshot_id: int = Field(ge=1, le=2**31 - 1)
+
+
+class ErrorInfo(BaseModel):
+    code: str = Field(description="a machine word, e.g. unknown_session")
+    message: str = Field(description="what is wrong, in words")
+    details: Any = None
+
+
+class ErrorBody(BaseModel):
+    """The body of every error reply."""
+
+    error: ErrorInfo
+
+
+_WHY = {
+    401: "no admin bearer token", 403: "wrong admin token", 404: "unknown session, turn, condition or snapshot",
+    409: "the session has ended, the end questions were answered, or a turn_id was reused with another body",
+    410: "the session expired after being idle", 413: "body, text or N-best list too large",
+    422: "malformed request", 429: "rate limited (Retry-After says when to try again)",
+}
+
+
+def errors(*statuses: int) -> dict[int | str, dict[str, Any]]:
+    """OpenAPI ``responses`` for these error statuses, each with the error body."""
+    return {s: {"model": ErrorBody, "description": _WHY[s]} for s in statuses}

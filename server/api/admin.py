@@ -11,12 +11,13 @@ from fastapi.responses import StreamingResponse
 from server import export
 from server.api.deps import Admin
 from server.auth import require_admin
-from server.schemas import RollbackCreate, SnapshotCreate, Timestamp
+from server.schemas import RollbackCreate, SnapshotCreate, Timestamp, errors
 
 MAX_ID = 2**31 - 1
 ConditionId = Annotated[int, Path(ge=1, le=MAX_ID)]
 FilterId = Annotated[int | None, Query(ge=1, le=MAX_ID)]
-router = APIRouter(prefix="/api/v1/admin", tags=["admin"], dependencies=[Depends(require_admin)])
+router = APIRouter(prefix="/api/v1/admin", tags=["admin"], dependencies=[Depends(require_admin)],
+                   responses=errors(401, 403, 422))
 
 
 @router.get("/trials")
@@ -29,32 +30,32 @@ def conditions(admin: Admin) -> list[dict]:
     return admin.conditions()
 
 
-@router.get("/conditions/{condition_id}/metrics")
+@router.get("/conditions/{condition_id}/metrics", responses=errors(404))
 def metrics(condition_id: ConditionId, admin: Admin) -> dict:
     return admin.metrics(condition_id)
 
 
-@router.post("/conditions/{condition_id}/freeze")
+@router.post("/conditions/{condition_id}/freeze", responses=errors(404))
 def freeze(condition_id: ConditionId, admin: Admin) -> dict:
     return admin.set_frozen(condition_id, True)
 
 
-@router.post("/conditions/{condition_id}/unfreeze")
+@router.post("/conditions/{condition_id}/unfreeze", responses=errors(404))
 def unfreeze(condition_id: ConditionId, admin: Admin) -> dict:
     return admin.set_frozen(condition_id, False)
 
 
-@router.post("/conditions/{condition_id}/snapshot")
+@router.post("/conditions/{condition_id}/snapshot", responses=errors(404, 413))
 def snapshot(condition_id: ConditionId, admin: Admin, body: SnapshotCreate | None = None) -> dict:
     return admin.snapshot(condition_id, (body or SnapshotCreate()).label)
 
 
-@router.get("/conditions/{condition_id}/snapshots")
+@router.get("/conditions/{condition_id}/snapshots", responses=errors(404))
 def snapshots(condition_id: ConditionId, admin: Admin) -> list[dict]:
     return admin.snapshots(condition_id)
 
 
-@router.post("/conditions/{condition_id}/rollback")
+@router.post("/conditions/{condition_id}/rollback", responses=errors(404, 413))
 def rollback(condition_id: ConditionId, body: RollbackCreate, admin: Admin) -> dict:
     return admin.rollback(condition_id, body.snapshot_id)
 
@@ -67,7 +68,7 @@ def sessions(admin: Admin, condition_id: FilterId = None,
                           offset=offset)
 
 
-@router.get("/sessions/{session_id}")
+@router.get("/sessions/{session_id}", responses=errors(404))
 def session_log(session_id: Annotated[str, Path(max_length=64)], admin: Admin) -> dict:
     return admin.session_log(session_id)
 
@@ -76,7 +77,10 @@ def _filters(trial_id: str | None, condition_id: int | None, since: datetime | N
     return {"trial_id": trial_id, "condition_id": condition_id, "since": since, "until": until}
 
 
-@router.get("/export")
+@router.get("/export", response_class=StreamingResponse, responses={200: {
+    "description": "the table as a file download",
+    "content": {media.split(";")[0]: {"schema": {"type": "string", "format": "binary"}}
+                for media in export.MEDIA_TYPES.values()}}})
 def export_table(admin: Admin, table: Literal["turns", "sessions"] = "turns",
                  format: Literal["jsonl", "csv", "parquet"] = "jsonl", trial_id: str | None = None,
                  condition_id: FilterId = None, since: Timestamp | None = None,

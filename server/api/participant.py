@@ -11,7 +11,7 @@ from fastapi import APIRouter, Path, Request
 
 from server.api.deps import Trials, in_thread, trials_of
 from server.errors import TooManyRequests
-from server.schemas import AppraisalCreate, EndCreate, SessionCreate, TurnCreate
+from server.schemas import AppraisalCreate, EndCreate, SessionCreate, TurnCreate, errors
 
 router = APIRouter(prefix="/api/v1", tags=["participant"])
 SessionId = Path(min_length=1, max_length=64)
@@ -22,7 +22,7 @@ async def get_trial(trials: Trials) -> dict:
     return trials.public()
 
 
-@router.post("/sessions", status_code=201)
+@router.post("/sessions", status_code=201, responses=errors(413, 422, 429))
 async def create_session(body: SessionCreate, request: Request) -> dict:
     if body.participant_id is not None:
         wait = request.app.state.participant_starts.allow(body.participant_id)
@@ -31,22 +31,22 @@ async def create_session(body: SessionCreate, request: Request) -> dict:
     return await in_thread(request, trials_of(request).create_session, body)
 
 
-@router.post("/sessions/{session_id}/turns")
+@router.post("/sessions/{session_id}/turns", responses=errors(404, 409, 410, 413, 422, 429))
 async def take_turn(body: TurnCreate, request: Request, session_id: str = SessionId) -> dict:
     return await in_thread(request, trials_of(request).take_turn, session_id, body)
 
 
-@router.post("/sessions/{session_id}/turns/{index}/appraisal")
+@router.post("/sessions/{session_id}/turns/{index}/appraisal", responses=errors(404, 413, 422, 429))
 async def appraise(body: AppraisalCreate, request: Request, index: int = Path(ge=0, le=100000),
                    session_id: str = SessionId) -> dict:
     return await in_thread(request, trials_of(request).appraise, session_id, index, body)
 
 
-@router.post("/sessions/{session_id}/end")
+@router.post("/sessions/{session_id}/end", responses=errors(404, 409, 413, 422, 429))
 async def end_session(request: Request, body: EndCreate | None = None, session_id: str = SessionId) -> dict:
     return await in_thread(request, trials_of(request).end, session_id, body or EndCreate())
 
 
-@router.get("/sessions/{session_id}")
+@router.get("/sessions/{session_id}", responses=errors(404, 422, 429))
 async def get_session(request: Request, session_id: str = SessionId) -> dict:
     return await in_thread(request, trials_of(request).transcript, session_id)

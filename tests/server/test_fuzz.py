@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 import schemathesis
+from schemathesis import GenerationMode
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, given, settings, strategies as st
 
@@ -24,18 +25,21 @@ def app(tmp_path):
     app.state.trials.db.dispose()
 
 
-def test_no_server_errors(app):
+@pytest.mark.parametrize("mode", ["positive", "negative"])
+def test_the_api_conforms_to_its_openapi_schema_under_every_check(app, mode):
+    """Schemathesis with all its checks: no 5xx, every status and content type documented, replies match their
+    schemas, schema-valid requests accepted and schema-invalid ones refused, wrong methods 405 with Allow."""
     schema = schemathesis.openapi.from_asgi("/openapi.json", app)
     operations = [r.ok() for r in schema.get_all_operations()]
-    assert len(operations) >= 15
-    strategy = st.one_of([op.as_strategy() for op in operations])
+    assert len(operations) >= 20
+    strategy = st.one_of([op.as_strategy(generation_mode=GenerationMode(mode)) for op in operations])
 
     @given(case=strategy)
-    @settings(max_examples=300, deadline=None, suppress_health_check=list(HealthCheck), database=None)
+    @settings(max_examples=250, deadline=None, suppress_health_check=list(HealthCheck), database=None)
     def check(case) -> None:
-        response = case.call(headers=ADMIN if case.path.startswith("/api/v1/admin") else None)
-        assert response.status_code < 500, (case.method, case.formatted_path, case.body, response.text)
-        if response.status_code >= 400:
+        admin = case.path.startswith("/api/v1/admin") or case.path == "/metrics"
+        response = case.call_and_validate(headers=ADMIN if admin else None)
+        if response.status_code >= 400 and response.status_code != 503:
             body = response.json()
             assert body["error"]["code"] and body["error"]["message"]
 
