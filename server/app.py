@@ -16,7 +16,7 @@ from fastapi_offline import FastAPIOffline
 from starlette.concurrency import run_in_threadpool
 
 from server.admin import AdminService
-from server.api import admin as admin_routes, ops, participant
+from server.api import admin as admin_routes, openapi, ops, participant
 from server.errors import install_error_handlers
 from server.limits import BodyLimit, Buckets, RateLimit
 from server.service import TrialService
@@ -69,6 +69,7 @@ def create_app(settings: Settings, trials: TrialService | None = None, sweep: bo
     app.include_router(participant.router)
     app.include_router(admin_routes.router)
     app.include_router(ops.router)
+    openapi.install(app, trials)
     web = _web_dir()
     if web is not None:
         if (web / "admin").is_dir():
@@ -81,6 +82,7 @@ def create_app(settings: Settings, trials: TrialService | None = None, sweep: bo
     app.add_middleware(RateLimit, per_session=settings.rate_limit_per_minute,
                        sessions_per_ip=0 if off else settings.sessions_per_ip_per_minute)
     app.state.participant_starts = Buckets(0 if off else settings.sessions_per_participant_per_minute)
+    app.add_middleware(openapi.KnownQuery, api=app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
     return app
 

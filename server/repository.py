@@ -146,7 +146,8 @@ _LOCK_SESSION_FOR_TURN = _Fast(select(
 _DIALOGUE_STATE = _Fast(select(_S.dialogue_state).where(_S.id == _SID))
 _SESSION_CONDITION = _Fast(select(_S.condition_id).where(_S.id == _SID))
 _UPDATE_SESSION = _Fast(update(DialogueSession.__table__).where(_S.id == bindparam("sid_")))
-_TURN_REPLY = _Fast(select(_T["index"], _T.system_text, _T.system_act, _T.ended).where(
+_TURN_REPLY = _Fast(select(_T["index"], _T.system_text, _T.system_act, _T.ended, _T.input_kind, _T.user_text,
+                           _T.user_nbest).where(
     _T.session_id == _SID, _T.turn_id == bindparam("tid")))
 _TURN_EXISTS = _Fast(select(_T.id).where(_T.session_id == _SID, _T["index"] == _IDX))
 _TURN_OUTCOMES = _Fast(select(_T["index"], _T.system_act, _T.reward).where(_T.session_id == _SID)
@@ -329,7 +330,8 @@ def pseudonym_of(s: Session, participant_id: int) -> str | None:
 
 
 def turn_reply_by_client_id(s: Session, session_id: str, turn_id: str) -> Any:
-    """The reply of the turn a client already sent under ``turn_id`` (index, text, act, ended), or None."""
+    """The turn a client already sent under ``turn_id``: its reply (index, system text and act, ended) and the
+    input it was sent with (input kind, text, N-best), or None."""
     return _TURN_REPLY.first(s, {"sid": session_id, "tid": turn_id})
 
 

@@ -37,11 +37,11 @@ def _iso_text(v: object) -> object:
 
 
 def _utc(d: datetime) -> datetime:
-    """Naive times are UTC; a time whose UTC form is out of range is refused, not a server error."""
+    """Naive times are UTC; one whose UTC form is before year 1 or after 9999 is that bound (as a filter, the same)."""
     try:
         return d.replace(tzinfo=timezone.utc) if d.tzinfo is None else d.astimezone(timezone.utc)
     except OverflowError:
-        raise ValueError("date-time out of range") from None
+        return (datetime.min if d.year == 1 else datetime.max).replace(tzinfo=timezone.utc)
 
 
 # What a participant's words must hold beyond blanks. Explicit, so that the OpenAPI pattern and the check agree.

@@ -27,15 +27,19 @@ def take_turn(svc: TrialService, session_id: str, body: TurnCreate) -> dict:
     """Process one user utterance: belief update, action, reply; learn the transition it completes."""
     received = utcnow()
     t0 = time.perf_counter()
+    cid = svc.condition_of(session_id)  # an unknown session is 404 whatever the body
     check_input(svc, body)
-    cid = svc.condition_of(session_id)
     info = svc.condition_info(cid)
     rt = svc.runtime(cid)
     expired = False
     with svc.locked_write(rt, session_id) as (s, after):
         sess = svc.load(s, session_id, body.turn_id)
         if sess.done_index is not None:
-            return reply_of(repo.turn_reply_by_client_id(s, session_id, body.turn_id))
+            done = repo.turn_reply_by_client_id(s, session_id, body.turn_id)
+            if not _same_input(done, body):
+                raise Conflict(f"turn_id {body.turn_id!r} was already used for another input (turn {done.index})",
+                               {"turn_id": body.turn_id, "index": done.index}, code="turn_id_reused")
+            return reply_of(done)
         if sess.expired:
             raise Gone("the session expired after being idle", {"idle_timeout_s": svc.idle_timeout_s})
         if sess.ended or sess.finalized:
@@ -54,8 +58,22 @@ def take_turn(svc: TrialService, session_id: str, body: TurnCreate) -> dict:
     return reply
 
 
+def _same_input(done: Any, body: TurnCreate) -> bool:
+    """Whether a retry carries the input its turn_id was first sent with (then it gets the stored reply)."""
+    if done.input_kind != body.kind:
+        return False
+    return done.user_text == body.text if body.text is not None else done.user_nbest == stored_nbest(body)
+
+
+def stored_nbest(body: TurnCreate | None) -> list[dict] | None:
+    """The N-best list (ASR or acts) as a turn row stores it."""
+    hyps = None if body is None else (body.nbest if body.nbest is not None else body.acts)
+    return None if hyps is None else clean([h.model_dump() for h in hyps])
+
+
 def check_input(svc: TrialService, body: TurnCreate) -> None:
-    """Refuse a turn whose text or N-best list is over the trial's limits, or whose acts do not parse."""
+    """Refuse a turn whose text or N-best list is over the trial's limits, or whose acts do not parse or name a
+    slot or value the domain does not have."""
     limit = svc.max_text_chars
     texts = [body.text] if body.text is not None else [h.transcript for h in body.nbest or []]
     if any(len(t) > limit for t in texts):
@@ -69,10 +87,27 @@ def check_input(svc: TrialService, body: TurnCreate) -> None:
 
         for i, h in enumerate(body.acts):
             try:
-                parse(h.acts)
+                acts = parse(h.acts)
             except ActParseError as e:
                 raise Invalid(f"acts[{i}]: {e}", {"index": i, "position": getattr(e, "position", None),
                                                    "reason": getattr(e, "reason", None)}, code="bad_acts")
+            _check_in_domain(svc.domain, i, acts)
+
+
+def _check_in_domain(domain: Any, i: int, acts: Any) -> None:
+    """422 naming the first slot (or slot=value) of ``acts`` that the domain does not know."""
+    slots = set(domain.informable) | set(domain.requestable)
+    for act in acts:
+        for item in act.items:
+            if item.slot not in slots:
+                raise Invalid(f"acts[{i}]: unknown slot {item.slot!r} in {act}", {"index": i, "slot": item.slot},
+                              code="unknown_slot")
+            v = item.value
+            known = (v is None or (domain.is_value(item.slot, v) if item.slot in domain.informable
+                                   else item.slot == "name" and domain.db.by_name(v) is not None))
+            if not known:
+                raise Invalid(f"acts[{i}]: {item.slot} has no value {v!r} in {act}",
+                              {"index": i, "slot": item.slot, "value": v}, code="unknown_value")
 
 
 def _step(svc: TrialService, s: Session, sess: SessionRecord, info: ConditionInfo, rt: Runtime, body: TurnCreate,
@@ -124,16 +159,11 @@ def turn_row(session_id: str, index: int, body: TurnCreate | None, decision: Any
     dm_core's states are; ``jsonsafe.dumps`` stores non-finite floats as null), whose ``last_turn`` is this
     system turn."""
     last = saved["last_turn"]
-    user_nbest = None
-    if body is not None and body.nbest is not None:
-        user_nbest = [h.model_dump() for h in body.nbest]
-    elif body is not None and body.acts is not None:
-        user_nbest = [h.model_dump() for h in body.acts]
     explored = decision.explored if decision is not None else None
     return dict(
         session_id=session_id, index=index, turn_id=body.turn_id if body else None,
         input_kind=body.kind if body else None, user_text=body.text if body else None,
-        user_nbest=clean(user_nbest), parsed_acts=last["user_nbest"], belief=last["belief"],
+        user_nbest=stored_nbest(body), parsed_acts=last["user_nbest"], belief=last["belief"],
         summary_state=last["state"], features=last["features"], mask=last["mask"],
         action=getattr(st, "action", None), action_index=getattr(st, "action_index", None),
         explored=explored, candidates=last["candidates"], system_act=st.act, system_text=st.text,

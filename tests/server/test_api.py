@@ -65,12 +65,27 @@ def test_dialogue_with_acts_text_and_nbest(client):
 def test_retried_turn_returns_the_stored_reply_and_writes_nothing(client):
     sid = start(client)["session_id"]
     first = say(client, sid, "same", acts="inform(type=bar)")
-    again = say(client, sid, "same", acts="inform(type=hotel)")
-    assert first.status_code == again.status_code == 200
+    again = say(client, sid, "same", acts="inform(type=bar)")
+    typed = say(client, sid, "typed", text="somewhere cheap")
+    assert first.status_code == again.status_code == typed.status_code == 200
     assert first.json() == again.json()
+    assert say(client, sid, "typed", text="somewhere cheap").json() == typed.json()
+    log = client.get(f"/api/v1/admin/sessions/{sid}", headers=ADMIN).json()
+    assert [t["index"] for t in log["turns"]] == [0, 1, 2]
+    assert log["turns"][1]["user_nbest"][0]["acts"] == "inform(type=bar)"
+
+
+def test_a_turn_id_reused_for_another_input_is_409(client):
+    sid = start(client)["session_id"]
+    say(client, sid, "same", acts="inform(type=bar)")
+    for other in ({"acts": [{"acts": "inform(type=hotel)", "score": 0.9}]},
+                  {"acts": [{"acts": "inform(type=bar)", "score": 0.5}]}, {"text": "inform(type=bar)"},
+                  {"nbest": [{"transcript": "a bar", "confidence": 0.9}]}):
+        r = client.post(f"/api/v1/sessions/{sid}/turns", json={"turn_id": "same", **other})
+        assert r.status_code == 409 and r.json()["error"]["code"] == "turn_id_reused", r.text
+        assert r.json()["error"]["details"] == {"turn_id": "same", "index": 1}
     log = client.get(f"/api/v1/admin/sessions/{sid}", headers=ADMIN).json()
     assert [t["index"] for t in log["turns"]] == [0, 1]
-    assert log["turns"][1]["user_nbest"][0]["acts"] == "inform(type=bar)"
 
 
 def test_appraisal_on_time_late_and_retried(client):

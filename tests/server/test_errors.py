@@ -54,6 +54,34 @@ def test_non_json_body_is_422(client):
     error(r, 422)
 
 
+@pytest.mark.parametrize("text", ["", " ", "\n\t ", "\u00a0\u3000", "\ufeff"])
+def test_blank_text_is_422_and_uses_no_turn(client, text):
+    sid = start(client)["session_id"]
+    r = client.post(f"/api/v1/sessions/{sid}/turns", json={"turn_id": "blank", "text": text})
+    assert "text" in error(r, 422)["message"]
+    assert say(client, sid, "blank", acts="inform(type=bar)").json()["index"] == 1
+
+
+@pytest.mark.parametrize("acts,code,slot", [
+    ("inform(colour=red)", "unknown_slot", "colour"), ("request(colour)", "unknown_slot", "colour"),
+    ("inform(type=bar)|inform(food=klingon)", "unknown_value", "food"),
+    ("inform(name=no such place)", "unknown_value", "name"),
+])
+def test_acts_with_an_unknown_slot_or_value_are_422_naming_it(client, acts, code, slot):
+    sid = start(client)["session_id"]
+    r = client.post(f"/api/v1/sessions/{sid}/turns",
+                    json={"turn_id": "t", "acts": [{"acts": "inform(type=bar)", "score": 0.5}, {"acts": acts, "score": 0.4}]})
+    body = error(r, 422)
+    assert body["code"] == code and body["details"]["slot"] == slot and body["details"]["index"] == 1
+    assert slot in body["message"]
+    assert say(client, sid, "t", acts="inform(food=dontcare)").json()["index"] == 1
+
+
+def test_an_unknown_session_is_404_whatever_the_body(client):
+    error(say(client, "nope", "t1", acts="inform(colour=red)"), 404)
+    error(say(client, "nope", "t1", text="x" * 5000), 404)
+
+
 def test_non_finite_confidences_are_422(client):
     sid = start(client)["session_id"]
     for value in ("NaN", "Infinity", "-Infinity"):
@@ -217,8 +245,22 @@ def test_lone_surrogates_are_refused_not_a_server_error(client, field):
     assert r.status_code == 422 and field in r.json()["error"]["message"]
 
 
-@pytest.mark.parametrize("value", ["0.5", "1700000000", "0001-01-01T00:00:00+01:00", "tomorrow"])
-def test_a_date_filter_is_iso_text_in_range(client, value):
+@pytest.mark.parametrize("value", ["0.5", "1700000000", "tomorrow"])
+def test_a_date_filter_is_iso_text(client, value):
     for path in ("/api/v1/admin/sessions", "/api/v1/admin/export", "/api/v1/admin/export/manifest"):
         error(client.get(path, params={"until": value}, headers=ADMIN), 422)
-    assert client.get("/api/v1/admin/sessions", params={"until": "2999-01-01T00:00:00Z"}, headers=ADMIN).status_code == 200
+
+
+def test_a_date_filter_at_the_calendars_ends_is_that_bound(client):
+    start(client)
+    for until, n in (("0001-01-01T00:01:00+02:03", 0), ("9999-12-31T23:59:00-05:00", 1), ("2999-01-01T00:00:00Z", 1)):
+        r = client.get("/api/v1/admin/sessions", params={"until": until}, headers=ADMIN)
+        assert r.status_code == 200 and len(r.json()) == n, (until, r.text)
+
+
+@pytest.mark.parametrize("path", ["/api/v1/admin/export/manifest?conditon_id=2", "/api/v1/admin/sessions?limit=2&x=1",
+                                  "/api/v1/trial?debug=1", "/api/v1/admin/trials?=", "/api/v1/sessions/abc?x=1"])
+def test_an_unknown_query_parameter_is_422(client, path):
+    body = error(client.get(path, headers=ADMIN), 422)
+    assert body["code"] == "unknown_query_parameter"
+    assert client.get("/?PROLIFIC_PID=abc&STUDY_ID=x").status_code == 200

@@ -8,7 +8,7 @@ from schemathesis import GenerationMode
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from server_helpers import ADMIN, make_settings, start
+from server_helpers import ADMIN, TOKEN, make_settings, start
 from server import migrate
 from server.app import create_app
 
@@ -29,7 +29,8 @@ def app(tmp_path):
 def test_the_api_conforms_to_its_openapi_schema_under_every_check(app, mode):
     """Schemathesis with all its checks: no 5xx, every status and content type documented, replies match their
     schemas, schema-valid requests accepted and schema-invalid ones refused, wrong methods 405 with Allow."""
-    schema = schemathesis.openapi.from_asgi("/openapi.json", app)
+    config = schemathesis.Config.from_dict({"auth": {"openapi": {"adminToken": {"bearer": TOKEN}}}})
+    schema = schemathesis.openapi.from_asgi("/openapi.json", app, config=config)
     operations = [r.ok() for r in schema.get_all_operations()]
     assert len(operations) >= 20
     strategy = st.one_of([op.as_strategy(generation_mode=GenerationMode(mode)) for op in operations])
@@ -37,8 +38,7 @@ def test_the_api_conforms_to_its_openapi_schema_under_every_check(app, mode):
     @given(case=strategy)
     @settings(max_examples=250, deadline=None, suppress_health_check=list(HealthCheck), database=None)
     def check(case) -> None:
-        admin = case.path.startswith("/api/v1/admin") or case.path == "/metrics"
-        response = case.call_and_validate(headers=ADMIN if admin else None)
+        response = case.call_and_validate()
         if response.status_code >= 400 and response.status_code != 503:
             body = response.json()
             assert body["error"]["code"] and body["error"]["message"]

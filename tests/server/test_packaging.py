@@ -33,13 +33,16 @@ def built_tree(tmp: Path) -> Path:
             shutil.copy(p, src / name)
     out = tmp / "lib"
     if importlib.util.find_spec("wheel") is not None:
-        subprocess.run([sys.executable, "-m", "pip", "wheel", ".", "-w", str(tmp / "dist"), "--no-deps",
-                        "--no-build-isolation", "-q"], cwd=src, check=True, timeout=300)
+        r = subprocess.run([sys.executable, "-m", "pip", "wheel", ".", "-w", str(tmp / "dist"), "--no-deps",
+                            "--no-build-isolation", "-q"], cwd=src, check=True, timeout=300, capture_output=True,
+                           text=True)
         (whl,) = (tmp / "dist").glob("socialdm-*.whl")
         zipfile.ZipFile(whl).extractall(out)
     else:
-        subprocess.run([sys.executable, "-c", "import setuptools; setuptools.setup()", "-q", "build_py",
-                        "--build-lib", str(out)], cwd=src, check=True, timeout=300, capture_output=True)
+        r = subprocess.run([sys.executable, "-c", "import setuptools; setuptools.setup()", "-q", "build_py",
+                            "--build-lib", str(out)], cwd=src, check=True, timeout=300, capture_output=True,
+                           text=True)
+    (tmp / "build.log").write_text(r.stdout + r.stderr)
     return out
 
 
@@ -73,3 +76,16 @@ print(str(paths[0]), str(_web_dir()))
     assert r.returncode == 0, r.stderr
     policy, web = r.stdout.split()
     assert policy.startswith(str(tree)) and web.startswith(str(tree))
+
+
+def test_building_the_package_warns_of_nothing(tree):
+    log = (tree.parent / "build.log").read_text()
+    assert "Warning" not in log and "deprecat" not in log.lower(), log
+
+
+def test_the_server_and_its_test_client_import_without_warnings():
+    """Starlette's test client warns (a UserWarning) when it runs on httpx instead of httpx2."""
+    r = subprocess.run([sys.executable, "-W", "error", "-c",
+                        "import fastapi.testclient, server.app, server.main, dm_core.dialogue"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
