@@ -17,7 +17,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--host", default="127.0.0.1")
     p.add_argument("--port", type=int, default=8000)
     p.add_argument("--workers", type=int, default=1)
-    p.add_argument("--trial", default=None, help="trial config (TOML or YAML); default: the TownInfo demo trial")
+    p.add_argument("--trial", default=None, help="trial config (TOML or YAML); default: the TownInfo demo trial, "
+                   "server/trials/default.toml, which a new trial config starts from")
     p.add_argument("--access-log", action="store_true",
                    help="log every request (uvicorn's access log; off by default, it costs ~0.3 ms of CPU a request)")
     p.set_defaults(func=lambda a: importlib.import_module("server.main").run_serve(a))

@@ -155,3 +155,14 @@ def test_metrics_are_public_only_when_configured(make_client):
 def test_openapi_is_served(client):
     spec = client.get("/openapi.json").json()
     assert "/api/v1/sessions/{session_id}/turns" in spec["paths"]
+
+
+def test_the_api_docs_load_their_scripts_from_the_server(client):
+    import re
+
+    for page in ("/docs", "/redoc"):
+        html = client.get(page).text
+        assets = re.findall(r'(?:src|href)=["\']([^"\']+)', html) + re.findall(r"url: ?['\"]([^'\"]+)", html)
+        assert assets and not [a for a in assets if "//" in a], (page, assets)
+        for a in assets:
+            assert client.get(a).status_code == 200, a

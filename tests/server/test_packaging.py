@@ -89,3 +89,13 @@ def test_the_server_and_its_test_client_import_without_warnings():
                         "import fastapi.testclient, server.app, server.main, dm_core.dialogue"],
                        cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
+
+
+def test_a_plain_install_brings_the_servers_libraries():
+    """`pip install socialdm` is the web service: the server's libraries are core requirements, not an extra."""
+    import tomllib
+
+    core = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
+    names = {d.split("[")[0].split(">")[0].split("=")[0].strip().lower() for d in core}
+    assert {"fastapi", "uvicorn", "sqlalchemy", "alembic", "pydantic", "pydantic-settings", "pyarrow",
+            "psycopg", "fastapi-offline"} <= names
