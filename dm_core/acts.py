@@ -1,8 +1,10 @@
 """Dialogue acts in the canonical string form of design.md.
 
-A turn is one or more acts joined by ``|``; an act is ``type(items)``; an item is ``slot=value``, a bare
-``slot`` or nothing. Items are kept in a canonical order (valued items before bare slots; ``type`` first,
-then ``name``, then slot names alphabetically) so that equal acts are equal strings.
+A turn is one or more acts joined by ``|``; an act is ``type(items)``; an item is ``slot=value``,
+``slot!=value`` (the slot is anything but the value), a bare ``slot`` or nothing. Items are kept in a
+canonical order (valued items before bare slots; ``type`` first, then ``name``, then slot names
+alphabetically) so that equal acts are equal strings; in ``deny`` the values of one slot keep their order,
+as the CUED act set reads ``deny(s=a,s=b)``: "not a, b".
 """
 
 from __future__ import annotations
@@ -40,18 +42,23 @@ class ActParseError(ValueError):
 
 @dataclass(frozen=True, order=True)
 class Item:
-    """One ``slot=value`` (or bare ``slot``) item of an act."""
+    """One ``slot=value`` (``slot!=value`` when ``negated``, or bare ``slot``) item of an act."""
 
     slot: str
     value: str | None = None
+    negated: bool = False
 
     def __str__(self) -> str:
-        return self.slot if self.value is None else f"{self.slot}={self.value}"
+        return self.slot if self.value is None else f"{self.slot}{'!=' if self.negated else '='}{self.value}"
 
 
 def _item_key(item: Item) -> tuple[int, int, str, str]:
     rank = {"type": 0, "name": 1}.get(item.slot, 2)
     return (item.value is None, rank, item.slot, item.value or "")
+
+
+def _ordered_key(item: Item) -> tuple[int, int, str]:
+    return _item_key(item)[:3]
 
 
 @dataclass(frozen=True)
@@ -62,7 +69,8 @@ class Act:
     items: tuple[Item, ...] = ()
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "items", tuple(sorted(self.items, key=_item_key)))
+        key = _ordered_key if self.type == "deny" else _item_key
+        object.__setattr__(self, "items", tuple(sorted(self.items, key=key)))
 
     @classmethod
     def make(cls, type_: str, *bare: str, **slots: str) -> "Act":
@@ -83,8 +91,12 @@ class Act:
         return None
 
     def pairs(self) -> tuple[tuple[str, str], ...]:
-        """The ``(slot, value)`` items, in order."""
-        return tuple((i.slot, i.value) for i in self.items if i.value is not None)
+        """The ``(slot, value)`` items, in order (``slot!=value`` items are not among them)."""
+        return tuple((i.slot, i.value) for i in self.items if i.value is not None and not i.negated)
+
+    def negated_pairs(self) -> tuple[tuple[str, str], ...]:
+        """The ``(slot, value)`` of the ``slot!=value`` items, in order."""
+        return tuple((i.slot, i.value) for i in self.items if i.value is not None and i.negated)
 
     def bare_slots(self) -> tuple[str, ...]:
         return tuple(i.slot for i in self.items if i.value is None)
@@ -120,9 +132,11 @@ def _parse_act(text: str, start: int, end: int) -> Act:
             offset += len(raw) + 1
             if not raw.strip():
                 raise ActParseError(text, ipos, "empty item")
+            negated = False
             if "=" in raw:
                 slot, _, value = raw.partition("=")
-                slot, value = slot.strip(), value.strip()
+                negated = slot.endswith("!")
+                slot, value = slot.removesuffix("!").strip(), value.strip()
                 if "=" in value:
                     raise ActParseError(text, ipos + raw.index("=", raw.index("=") + 1), "second '=' in an item")
                 if not value:
@@ -131,7 +145,7 @@ def _parse_act(text: str, start: int, end: int) -> Act:
                 slot, value = raw.strip(), None
             if not _SLOT_RE.fullmatch(slot):
                 raise ActParseError(text, ipos, f"slot name {slot!r} is not a lower-case identifier")
-            items.append(Item(slot, value))
+            items.append(Item(slot, value, negated))
     return Act(type_, tuple(items))
 
 

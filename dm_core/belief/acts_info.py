@@ -83,17 +83,23 @@ class UserActInfo:
 
 @functools.lru_cache(maxsize=4096)
 def read_user_act(text: str) -> UserActInfo:
-    """Parse one user act hypothesis; ``negate(slot=w)`` is a negate plus an inform of w."""
+    """Parse one user act hypothesis; ``negate(slot=w)`` is a negate plus an inform of w, ``deny(s=a,s=b)``
+    a deny of a and an inform of b, ``s!=v`` a deny of v."""
     parsed = acts.parse(text)
     informs, denies, names, denied_names, requests = [], [], [], [], []
     for a in parsed:
+        seen: set[str] = set()
         for s, v in a.pairs():
+            denied = a.type == "deny" and s not in seen  # deny(s=a,s=b): "not a, b"
+            seen.add(s)
             if s == "name":
-                (denied_names if a.type == "deny" else names).append(v)
-            elif a.type == "deny":
+                (denied_names if denied else names).append(v)
+            elif denied:
                 denies.append((s, v))
             else:
                 informs.append((s, v))
+        for s, v in a.negated_pairs():  # inform(s!=v): "not v"
+            (denied_names if s == "name" else denies).append(v if s == "name" else (s, v))
         if a.type == "request":
             requests += a.bare_slots()
     types = tuple(a.type for a in parsed)
