@@ -34,11 +34,12 @@ def _summary(results, seconds: float) -> dict:
 def run_simulate(args: argparse.Namespace) -> int:
     domain = load_domain(args.domain)
     policy = _load(args.policy, domain)
-    params = {"profile": args.profile, "error_rate": args.error_rate, "nbest": args.nbest}
+    params = {"profile": args.profile, "error_rate": args.error_rate, "nbest": args.nbest, "user": args.user,
+              "error_model": args.error_model}
     t0 = time.perf_counter()
     results = evaluate(policy, domain, params, args.dialogues, [args.seed, 7], max_turns=30)
-    out = {"domain": domain.key, "policy": args.policy, "error_rate": args.error_rate, "nbest": args.nbest,
-           "seed": args.seed, **_summary(results, time.perf_counter() - t0)}
+    out = {"domain": domain.key, "policy": args.policy, "user": args.user, "error_model": args.error_model,
+           "error_rate": args.error_rate, "nbest": args.nbest, "seed": args.seed, **_summary(results, time.perf_counter() - t0)}
     _emit(out, args.json)
     return 0
 
@@ -49,12 +50,14 @@ def run_train(args: argparse.Namespace) -> int:
     domain = load_domain(args.domain)
     cond = get_condition(args.condition)
     policy = make_policy(cond, domain)
-    params = {"profile": args.profile, "error_rate": args.error_rate, "nbest": args.nbest}
+    params = {"profile": args.profile, "error_rate": args.error_rate, "nbest": args.nbest, "user": args.user,
+              "error_model": args.error_model}
     t0 = time.perf_counter()
     results = train(policy, domain, cond, params, args.dialogues, [args.seed, 11])
     seconds = time.perf_counter() - t0
     meta = {"domain": domain.key, "condition": cond.to_dict(), "dialogues": args.dialogues,
-            "error_rate": args.error_rate, "nbest": args.nbest, "profile": args.profile, "seed": args.seed,
+            "error_rate": args.error_rate, "nbest": args.nbest, "profile": args.profile, "user": args.user,
+            "error_model": args.error_model, "seed": args.seed,
             "code_version": code_version(), "command": "socialdm train " + _argv(args)}
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     save_policy(policy, args.out, meta=meta)
@@ -74,12 +77,16 @@ def run_experiment(args: argparse.Namespace) -> int:
     out = Path(args.out or Path("runs") / study.name)
     summary = run_study(study, out, workers=args.workers)
     print(f"wrote {summary} (and curves, dialogues.csv) for {len(study.units())} runs")
+    if study.test_users:
+        from dm_core.experiments.transfer import write_transfer
+        print(f"wrote {write_transfer(study, out)}")
     return 0
 
 
 def _argv(args: argparse.Namespace) -> str:
     return (f"--domain {args.domain} --condition {args.condition} --dialogues {args.dialogues} "
-            f"--error-rate {args.error_rate} --nbest {args.nbest} --profile {args.profile} --seed {args.seed} "
+            f"--error-rate {args.error_rate} --nbest {args.nbest} --profile {args.profile} --user {args.user} "
+            f"--error-model {args.error_model} --seed {args.seed} "
             f"--out {args.out}")
 
 

@@ -1,4 +1,9 @@
-"""Study configuration (TOML): conditions, seeds, dialogues, user/error settings, grids and profile switches."""
+"""Study configuration (TOML): conditions, seeds, dialogues, user/error settings, grids and profile switches.
+
+``[user]`` names the simulated user (``user``, default ``socialdm``) and the error model (``error_model``,
+default ``beta``) beside the profile and error rate; both can be grid keys; ``[test] users = [...]`` tests
+every checkpoint against those users too (one ``<unit>.test.<user>.csv`` each; same goals).
+"""
 
 from __future__ import annotations
 
@@ -11,10 +16,12 @@ from pathlib import Path
 from typing import Any
 
 from dm_core.experiments.conditions import Condition, get_condition
+from dm_core.simulation.behaviour import get_user
+from dm_core.simulation.errors import DEFAULT_ERROR_MODEL, ERROR_MODELS
 from dm_core.summary import check_bye_rule
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
-USER_KEYS = ("profile", "error_rate", "nbest", "p_flip", "coverage")
+USER_KEYS = ("profile", "error_rate", "nbest", "p_flip", "coverage", "user", "error_model")
 
 
 @dataclass(frozen=True)
@@ -48,6 +55,7 @@ class Study:
                                                           "p_flip": 0.0, "coverage": 1.0})
     test_every: int = 100
     test_dialogues: int = 200
+    test_users: list[str] = field(default_factory=list)
     max_turns: int = 30
     bye_rule: str = "strict"
     objective_lam: float = 1.0
@@ -70,6 +78,8 @@ class Study:
         d = asdict(self)
         d["conditions"] = [{"label": lab, **c.to_dict()} for lab, c in zip(self.labels, self.conditions)]
         d.pop("labels")
+        if not self.test_users:  # absent, as before there were several users: old run folders still resume
+            d.pop("test_users")
         return d
 
 
@@ -144,6 +154,12 @@ def load_study(name_or_path: str, *, seeds: int | None = None, dialogues: int | 
     test = raw.get("test", {})
     study.test_every = test.get("every", study.test_every)
     study.test_dialogues = test.get("dialogues", study.test_dialogues)
+    study.test_users = list(test.get("users", []))
+    for name in study.test_users + [study.user.get("user")] + list(study.grid.get("user", [])):
+        get_user(name)
+    for name in [study.user.get("error_model")] + list(study.grid.get("error_model", [])):
+        if (name or DEFAULT_ERROR_MODEL) not in ERROR_MODELS:
+            raise ValueError(f"{path}: unknown error model {name!r}; known: {sorted(ERROR_MODELS)}")
     study.grid = {k: list(v) for k, v in raw.get("grid", {}).items()}
     study.switch = raw.get("switch")
     for entry in raw.get("conditions", [{"name": "baseline"}]):

@@ -21,6 +21,7 @@ from dm_core.experiments.config import Study, Unit
 from dm_core.experiments.episode import EpisodeResult, run_episode
 from dm_core.policy import Policy
 from dm_core.simulation import UserSimulator
+from dm_core.simulation.behaviour import DEFAULT_USER
 
 LEARN_FIELDS = ["dialogue", "success", "task_return", "turns", "shaped_return", "appraisals_pos",
                 "appraisals_neg", "updates", "ended_by"]
@@ -69,7 +70,8 @@ def make_shaper(condition: Condition, policy: Policy) -> Any:
 def make_user(domain: Domain, params: dict[str, Any], cues: str, rng: np.random.Generator) -> UserSimulator:
     return UserSimulator(domain, profile=params.get("profile", "average"), error_rate=params.get("error_rate", 0.15),
                          nbest=params.get("nbest", 3), rng=rng, p_flip=params.get("p_flip", 0.0),
-                         coverage=params.get("coverage", 1.0), cues=cues)
+                         coverage=params.get("coverage", 1.0), cues=cues, user=params.get("user"),
+                         error_model=params.get("error_model"))
 
 
 def evaluate(policy: Policy, domain: Domain, params: dict[str, Any], n: int, rng_entropy: list[int],
@@ -125,15 +127,24 @@ def run_unit(unit: Unit, out_dir: str) -> dict[str, Any]:
     def on_dialogue(i: int, res: EpisodeResult) -> None:
         learn_rows.append({"dialogue": i, **res.row()})
 
+    other_rows: dict[str, list[dict[str, Any]]] = {u: [] for u in study.test_users}
+
+    def test_row(i: int, test_params: dict[str, Any]) -> dict[str, Any]:
+        res = evaluate(policy, domain, test_params, study.test_dialogues, unit.stream("test", i), study.max_turns,
+                       study.bye_rule)
+        return {"dialogue": i, "test_success": float(np.mean([r.success for r in res])),
+                "test_return": float(np.mean([r.task_return for r in res])),
+                "test_turns": float(np.mean([r.turns for r in res]))}
+
     def on_checkpoint(i: int) -> None:
         test_params = dict(params)
         if study.switch and i > int(study.switch["after"]):
             test_params["profile"] = study.switch["profile"]
-        res = evaluate(policy, domain, test_params, study.test_dialogues, unit.stream("test", i), study.max_turns,
-                       study.bye_rule)
-        test_rows.append({"dialogue": i, "test_success": float(np.mean([r.success for r in res])),
-                          "test_return": float(np.mean([r.task_return for r in res])),
-                          "test_turns": float(np.mean([r.turns for r in res]))})
+        test_rows.append(test_row(i, test_params))
+        if i not in study.checkpoints:  # the other users are tested at the reported checkpoints only
+            return
+        for u, rows in other_rows.items():  # the same goals (same stream), another simulated user
+            rows.append(test_rows[-1] if u == (params.get("user") or DEFAULT_USER) else test_row(i, {**test_params, "user": u}))
 
     train(policy, domain, cond, params, study.dialogues, unit.stream("train", unit.label), max_turns=study.max_turns,
           bye_rule=study.bye_rule, switch=study.switch, on_dialogue=on_dialogue, on_checkpoint=on_checkpoint,
@@ -141,6 +152,8 @@ def run_unit(unit: Unit, out_dir: str) -> dict[str, Any]:
     elapsed = time.perf_counter() - started
     _write_csv(out / f"{unit.id}.csv", LEARN_FIELDS, learn_rows)
     _write_csv(out / f"{unit.id}.test.csv", TEST_FIELDS, test_rows)
+    for u, rows in other_rows.items():
+        _write_csv(out / f"{unit.id}.test.{u}.csv", TEST_FIELDS, rows)
     meta = {"id": unit.id, "label": unit.label, "setting": unit.setting.as_dict(), "seed": unit.seed,
             "condition": cond.to_dict(), "user": params, "seconds": elapsed,
             "train_dialogues_per_s": study.dialogues / elapsed if elapsed else None,

@@ -1,10 +1,11 @@
 """The agenda-based simulated user (Schatzmann et al. 2007): a goal plus a stack of pending user acts.
 
 Each system act pushes the user's responses onto the agenda; the user then pops 1–3 acts (profile
-``acts_per_turn``) and says them as one turn (informs merged into one act). The user hangs up (bye, a
-failure) once the system has wasted more turns than the profile's ``patience``: a repeated act or a
-request to repeat while the user was understood, null, a second hello, asking again for a grounded slot,
-or offering a venue already rejected.
+``acts_per_turn``, or the behaviour's) and says them as one turn (informs merged into one act). The user
+gives up (bye, a failure) once the system has wasted more turns than the profile's ``patience``: a
+repeated act or a request to repeat while the user was understood, null, a second hello, asking again
+for a grounded slot, or offering a venue already rejected (with ``patience_on="repeats"`` only the
+repeated act counts). How it talks otherwise is its behaviour (``behaviour.py``, named users).
 
 Appraisals: ``respond(act)`` also computes the cues of that act against the user's state just before it;
 call ``appraise(act)`` afterwards (same act) for the noisy polarized rating.
@@ -22,10 +23,11 @@ from dm_core.domain import DONTCARE, Domain, VenueDB
 from dm_core.simulation.appraisal import (
     AppraisalConfig, CueContext, add_noise, cue_redundant_request, detect, load_cues, polarize, psi,
 )
+from dm_core.simulation.behaviour import UserBehaviour, get_user
 from dm_core.simulation.goal import NONE_VENUE, Goal, GoalConfig, attr, norm, sample_goal, task_success, venue_named
 from dm_core.simulation.profiles import UserProfile, get_profile
 
-_TELLING = ("inform", "negate", "reqalts")
+_TELLING = ("inform", "negate", "deny", "reqalts")
 
 
 @dataclass
@@ -74,11 +76,12 @@ class AgendaUser:
     """A simulated user with state (agenda, goal); ``reset`` then ``respond`` to each system act."""
 
     def __init__(self, domain: Domain, profile: "str | UserProfile" = "average", rng: np.random.Generator | None = None,
-                 config: UserConfig | None = None) -> None:
+                 config: UserConfig | None = None, behaviour: "str | UserBehaviour | None" = None) -> None:
         if rng is None:
             raise TypeError("AgendaUser needs an injected numpy Generator (rng)")
         self.domain = domain
         self.profile = get_profile(profile)
+        self.behaviour = get_user(behaviour)
         self.config = config or UserConfig()
         self._rng_goal, self._rng_act, self._rng_app = rng.spawn(3)
         self.cues = load_cues(self.config.appraisal.cue_file)
@@ -107,6 +110,9 @@ class AgendaUser:
         self.useless = 0
         self.finished = False
         self.gave_up = False
+        self.hung_up = False
+        self.offered = False
+        self.declined: set[str] = set()
         self.heard_correctly = True
         self.last_act: str | None = None
         self.last_system_act: str | None = None
@@ -139,7 +145,18 @@ class AgendaUser:
     def done(self) -> bool:
         """A venue meeting the current constraints is in focus and every request is answered."""
         venue = venue_named(self.domain, self.focus) if self.focus else None
-        return venue is not None and VenueDB.matches(venue, self.constraints) and not self.pending()
+        return venue is not None and self._accepts(venue) and not self.pending()
+
+    def _accepts(self, venue: Mapping[str, str]) -> bool:
+        """Whether the venue in focus still suits the user: by its database entry, or (a user who checks only
+        what it is told) as long as nothing said about it contradicted the constraints."""
+        return self.behaviour.offer_check == "stated" or VenueDB.matches(venue, self.constraints)
+
+    def _violated(self, a: Act, venue: Mapping[str, str]) -> list[str]:
+        """The constraints the offered venue breaks, as the user can tell: from the database, or from the act."""
+        if self.behaviour.offer_check == "stated":
+            return [s for s, v in a.pairs() if self.true_value(s) != DONTCARE and norm(v) != self.true_value(s)]
+        return [s for s, v in self.constraints.items() if v != DONTCARE and venue.get(s) != v]
 
     def success(self) -> bool:
         """Objective task success of the dialogue so far (``task_success`` on the system acts seen)."""
@@ -164,7 +181,7 @@ class AgendaUser:
                 "agenda": [str(a) for a in reversed(self.agenda)], "focus": self.focus,
                 "answered": dict(self.answered), "rejected": sorted(self.rejected), "turn": self.turn,
                 "useless": self.useless, "finished": self.finished, "gave_up": self.gave_up,
-                "profile": self.profile.name}
+                "hung_up": self.hung_up, "profile": self.profile.name, "user": self.behaviour.name}
 
     # -- one turn ------------------------------------------------------------------------------------------------
 
@@ -184,7 +201,9 @@ class AgendaUser:
         ctx = self.context()
         self.last_cues = detect(acts, text, ctx, self.cues)
         self._cue_act = text
-        if self._useless(acts, text, ctx):
+        if self.behaviour.patience_on == "repeats":
+            self.useless += text == ctx.last_system_act
+        elif self._useless(acts, text, ctx):
             self.useless += 1
         self.system_acts.append(text)
         self._observe_grounding(acts)
@@ -192,6 +211,7 @@ class AgendaUser:
         types = {a.type for a in acts}
         if self.useless > self.profile.patience or (cap is not None and self.turn > cap):
             self.gave_up = self.finished = True
+            self.hung_up = self.behaviour.hangs_up
             out = "bye()"
         elif "bye" in types:
             self.finished = True
@@ -251,20 +271,33 @@ class AgendaUser:
     def _remove(self, pred: Callable[[Act], bool]) -> None:
         self.agenda = [b for b in self.agenda if b.type == "bye" or not pred(b)]
 
-    def _wrong(self, pairs: Sequence[tuple[str, str]]) -> list[Item]:
-        return [Item(s, self.true_value(s)) for s, v in pairs if s in self.domain.informable and norm(v) != self.true_value(s)]
+    def _wrong(self, pairs: Sequence[tuple[str, str]]) -> list[tuple[str, str]]:
+        """The ``(slot, value said)`` pairs whose value is not the user's."""
+        return [(s, v) for s, v in pairs if s in self.domain.informable and norm(v) != self.true_value(s)]
+
+    def _correction(self, wrong: Sequence[tuple[str, str]]) -> Act:
+        """The act correcting wrongly heard values, in the behaviour's negation form."""
+        form = self.behaviour.negation
+        if form == "negate":
+            return Act("negate", tuple(Item(s, self.true_value(s)) for s, _ in wrong))
+        items = [i for s, v in wrong for i in (Item(s, norm(v), form == "inform_not"), Item(s, self.true_value(s)))]
+        return Act("deny" if form == "deny" else "inform", tuple(items))
+
+    def _chance(self, p: float) -> bool:
+        """A behaviour's coin; never drawn when ``p`` is 0, so a knob that is off leaves the stream as it was."""
+        return p > 0.0 and self._rng_act.random() < p
 
     def _handle(self, a: Act) -> None:
         if a.type == "request":
             self._answer(a.bare_slots())
         elif a.type == "confirm":
             wrong = self._wrong(a.pairs())
-            self._push(Act("negate", tuple(wrong)) if wrong else Act("affirm"))
+            self._push(self._correction(wrong) if wrong else Act("affirm"))
         elif a.type == "confreq":
             self._answer(a.bare_slots())
             wrong = self._wrong(a.pairs())
             if wrong:
-                self._push(Act("negate", tuple(wrong)))
+                self._push(self._correction(wrong))
         elif a.type == "select":
             self._answer(tuple(dict.fromkeys(s for s, _ in a.pairs())))
         elif a.type == "inform":
@@ -273,28 +306,83 @@ class AgendaUser:
             self.agenda = [Act("bye")]
 
     def _answer(self, slots: Sequence[str]) -> None:
-        for s in reversed(slots):
-            if s in self.domain.informable:
-                self._push(Act("inform", (Item(s, self.true_value(s)),)))
+        asked = [s for s in slots if s in self.domain.informable]
+        for s in reversed(asked):
+            self._push(Act("inform", (Item(s, self.true_value(s)),)))
+        if asked and self._chance(self.behaviour.p_overanswer):
+            top = self.agenda.pop()
+            extra = [i for b in self.agenda if b.type == "inform" for i in b.items if i.slot not in top.slots()]
+            self._remove(lambda b: b.type == "inform")
+            self.agenda.append(Act("inform", top.items + tuple(dict.fromkeys(extra))))
 
     def _handle_inform(self, a: Act) -> None:
         name = a.value_of("name")
         if name is None:
-            if self.focus is not None:
-                self._take_attributes(a, venue_named(self.domain, self.focus))
+            venue = venue_named(self.domain, self.focus) if self.focus is not None else None
+            violated = self._violated(a, venue) if venue is not None and self.behaviour.offer_check == "stated" else []
+            if violated:
+                self._reject(a, self.focus, venue, violated)
+            elif venue is not None:
+                self._take_attributes(a, venue)
             return
         name = norm(name)
         if name == NONE_VENUE:
             self._no_match(a)
             return
         venue = venue_named(self.domain, name)
-        if venue is None or not VenueDB.matches(venue, self.constraints):
-            self._reject(a, name, venue)
+        violated = self._violated(a, venue) if venue is not None else []
+        if venue is None or violated:
+            self._reject(a, name, venue, violated)
             return
         if name != self.focus:
             self.focus, self.answered = name, {}
+        if self._first_offer(name):
+            return
         self._remove(lambda b: b.type == "inform")
         self._take_attributes(a, venue)
+        unstated = [s for s, v in self.constraints.items() if s != self.domain.entity_slot and v != DONTCARE
+                    and s not in a.slots()]
+        if unstated and self._chance(self.behaviour.p_confirm_venue):
+            s = unstated[int(self._rng_act.integers(len(unstated)))]
+            self.agenda.append(Act("confirm", (Item("name", name), Item(s, norm(self.constraints[s])))))
+
+    def _first_offer(self, name: str) -> bool:
+        """At the first acceptable offer the user may ask for another venue, or change a constraint and say so;
+        True when it did (the offer is then not taken)."""
+        if self.offered:
+            return False
+        self.offered = True
+        b = self.behaviour
+        if b.p_reqalts_after_offer + b.p_goal_change <= 0.0:
+            return False
+        u = self._rng_act.random()
+        if u < b.p_reqalts_after_offer:
+            self.declined.add(name)
+            self.focus, self.answered = None, {}
+            self._push(Act("reqalts"))
+            return True
+        return u < b.p_reqalts_after_offer + b.p_goal_change and self._change_goal()
+
+    def _change_goal(self) -> bool:
+        """Change one concrete constraint to another value some venue has; the goal (and success) follow."""
+        if self.goal.alternatives:
+            return False
+        slots = [s for s, v in self.constraints.items() if s != self.domain.entity_slot and v != DONTCARE]
+        for i in self._rng_act.permutation(len(slots)):
+            slot = slots[i]
+            values = [v for v in self.domain.values(slot)
+                      if v != self.constraints[slot] and self.domain.db.count({**self.constraints, slot: v})]
+            if not values:
+                continue
+            value = values[int(self._rng_act.integers(len(values)))]
+            self.constraints[slot] = value
+            self.goal = Goal(dict(self.constraints), list(self.goal.requests), [])
+            self.told.discard(slot)
+            self.grounded.discard(slot)
+            self.focus, self.answered = None, {}
+            self._push(Act("reqalts", (Item(slot, value),)))
+            return True
+        return False
 
     def _take_attributes(self, a: Act, venue: Mapping[str, str] | None) -> None:
         if venue is None:
@@ -306,7 +394,7 @@ class AgendaUser:
                     self.answered[s] = norm(v)
                 else:
                     self.answered.pop(s, None)
-        if not VenueDB.matches(venue, self.constraints):
+        if not self._accepts(venue):
             return
         pending = self.pending()
         self._remove(lambda b: b.type == "request")
@@ -315,8 +403,10 @@ class AgendaUser:
             return
         for s in reversed(pending):
             self._push(Act.make("request", s))
+        if self._chance(self.behaviour.p_thank_mid):
+            self._push(Act("thankyou" if self._rng_act.random() < 0.5 else "ack"))
 
-    def _reject(self, a: Act, name: str, venue: Mapping[str, str] | None) -> None:
+    def _reject(self, a: Act, name: str, venue: Mapping[str, str] | None, violated: Sequence[str]) -> None:
         self.rejected.add(name)
         if self.focus == name:
             self.focus, self.answered = None, {}
@@ -324,15 +414,24 @@ class AgendaUser:
         if venue is None:
             self._push(Act("reqalts"))
             return
-        violated = [s for s, v in self.constraints.items() if v != DONTCARE and venue.get(s) != v]
-        claimed = {s for s, _ in a.pairs()}
-        kind = "negate" if claimed & set(violated) else "reqalts"
-        self._push(Act(kind, tuple(Item(s, self.constraints[s]) for s in violated)))
+        said = dict(a.pairs())
+        claimed = [s for s in violated if s in said]
+        if not claimed:
+            self._push(Act("reqalts", tuple(Item(s, self.constraints[s]) for s in violated)))
+        elif self.behaviour.negation == "negate":
+            self._push(Act("negate", tuple(Item(s, self.constraints[s]) for s in violated)))
+        else:
+            rest = [s for s in violated if s not in said]
+            if rest:
+                self._push(Act("inform", tuple(Item(s, self.constraints[s]) for s in rest)))
+            self._push(self._correction([(s, said[s]) for s in claimed]))
 
     def _no_match(self, a: Act) -> None:
         wrong = self._wrong([(s, v) for s, v in a.pairs() if s != "name"])
         if wrong:
-            self._push(Act("negate", tuple(wrong)))
+            self._push(self._correction(wrong))
+        elif self.declined:  # asked for another venue, there is none: the first one, then
+            self._push(Act("inform", (Item("name", self.declined.pop()),)))
         elif self.step < len(self.goal.alternatives):
             relax = self.goal.alternatives[self.step]
             self.step += 1
@@ -348,7 +447,7 @@ class AgendaUser:
     def _refill(self) -> None:
         """Nothing left but bye and the goal is not met: ask again for the requests, or restate the constraints."""
         venue = venue_named(self.domain, self.focus) if self.focus else None
-        if venue is not None and VenueDB.matches(venue, self.constraints) and self.pending():
+        if venue is not None and self._accepts(venue) and self.pending():
             for s in reversed(self.pending()):
                 self._push(Act.make("request", s))
             return
@@ -357,7 +456,7 @@ class AgendaUser:
         self._push(Act("inform", tuple(items)))
 
     def _pop(self) -> str:
-        weights = self.profile.acts_per_turn
+        weights = self.behaviour.acts_per_turn or self.profile.acts_per_turn
         n = 1 + int(self._rng_act.choice(len(weights), p=weights))
         out: list[Act] = []
         refills = 0

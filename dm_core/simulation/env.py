@@ -105,7 +105,7 @@ class DialogueEnv(_Base):
         if not (terminated or truncated):
             self._state, self._mask = self.dialogue.observe(acts=reply.nbest)
             self._obs = self.feature_map.features(self._state)
-        success = terminated and task_success(self.goal, self.domain, self.system_acts)
+        success = terminated and task_success(self.user.goal, self.domain, self.system_acts)  # the goal as it ends
         reward += TASK_REWARD["success"] * success
         info = self._info(reply, self._mask, success=bool(success) if (terminated or truncated) else None)
         return self._obs.copy(), reward, bool(terminated), bool(truncated), info

@@ -7,18 +7,23 @@ scores carry information: rank 1 scores c₁, rank i scores c₁·cᵢ·decay^(i
 stays on top and the top hypothesis is wrong with probability e exactly, while the true act often shows
 up lower down. Identical entries are merged (an act keeps its best rank), the list is rescaled to sum
 to at most 1 (the rest is "none of these") and given best first. e = 0 is a perfect channel:
-``[(true act, 1.0)]``.
+``[(true act, 1.0)]``. That is the ``beta`` error model; ``dstc2`` (``DSTC2ErrorModel``) draws the list's
+length, scores and left-over mass from statistics of DSTC2's live SLU (``data/dstc2_fit.json``).
 """
 
 from __future__ import annotations
 
-from typing import Sequence
+import json
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from dm_core.acts import Act, ActParseError, Item, canonical, format as format_acts, parse
 from dm_core.domain import DONTCARE, Domain
 
+FIT_FILE = Path(__file__).resolve().parent / "data" / "dstc2_fit.json"
 VALUED_TYPES = ("inform", "negate", "deny", "confirm", "reqalts")
 PLAIN_TYPES = ("affirm", "negate", "reqalts", "repeat", "thankyou", "null")
 
@@ -117,3 +122,65 @@ class ErrorModel:
         if new is None:
             return None
         return Act(act.type, tuple(new if i is item else i for i in act.items))
+
+
+@lru_cache(maxsize=1)
+def load_dstc2_fit() -> dict[str, Any]:
+    """The shipped DSTC2 statistics (``python tools/fit_dstc2_sim.py <dstc2 folder>`` wrote them)."""
+    return json.loads(FIT_FILE.read_text())
+
+
+class DSTC2ErrorModel(ErrorModel):
+    """A DSTC2-like N-best: 1–5 hypotheses with the live SLU's length distribution; the top one is wrong with
+    probability e, and then the true act is further down with the fitted probability; the top score comes
+    from the Beta fitted to DSTC2's top scores when right or when wrong (means 0.87 and 0.77: much less
+    informative than ``beta``'s 0.71 / 0.29), the mass outside the list from the fitted left-over Beta, and
+    the rest is shared at random among the lower hypotheses (none above the top). ``nbest_size`` is unused:
+    the length is drawn."""
+
+    def __init__(self, domain: Domain, error_rate: float, nbest_size: int, rng: np.random.Generator,
+                 fit: Mapping[str, Any] | None = None) -> None:
+        super().__init__(domain, error_rate, nbest_size, rng)
+        fit = fit or load_dstc2_fit()
+        lengths = np.array([fit["nbest_length"][str(k)] for k in range(1, 6)], dtype=float)
+        self.lengths = lengths / lengths.sum()
+        self.right_beta = (fit["top_score_right"]["a"], fit["top_score_right"]["b"])
+        self.wrong_beta = (fit["top_score_wrong"]["a"], fit["top_score_wrong"]["b"])
+        self.leftover_beta = (fit["leftover_mass"]["a"], fit["leftover_mass"]["b"])
+        self.p_true_lower = float(fit["true_lower_given_top_wrong"])
+
+    def corrupt(self, user_act: str) -> list[tuple[str, float]]:
+        true = canonical(user_act)
+        if self.error_rate <= 0.0:
+            return [(true, 1.0)]
+        n = 1 + int(self.rng.choice(len(self.lengths), p=self.lengths))
+        right = self.rng.random() >= self.error_rate
+        hyps = [true if right else self.confuse(true)]
+        lower: list[str] = [true] if not right and n > 1 and self.rng.random() < self.p_true_lower else []
+        for _ in range(4 * n):
+            if len(hyps) + len(lower) >= n:
+                break
+            h = self.confuse(true)
+            if h not in hyps and h not in lower and h != true:
+                lower.append(h)
+        lower = [lower[i] for i in self.rng.permutation(len(lower))]
+        left = float(self.rng.beta(*self.leftover_beta))
+        top = min(max(float(self.rng.beta(*(self.right_beta if right else self.wrong_beta))), 1e-6), 1.0 - left)
+        scores = [top]
+        if lower:
+            share = self.rng.dirichlet(np.ones(len(lower))) * max(0.0, 1.0 - top - left)
+            scores += sorted((min(float(x), top) for x in share), reverse=True)
+        return list(zip(hyps + lower, scores))
+
+
+ERROR_MODELS = {"beta": ErrorModel, "dstc2": DSTC2ErrorModel}
+DEFAULT_ERROR_MODEL = "beta"
+
+
+def make_error_model(name: str | None, domain: Domain, error_rate: float, nbest_size: int,
+                     rng: np.random.Generator) -> ErrorModel:
+    """The error model named ``name`` (None: ``beta``, today's informative 3-best channel)."""
+    key = name or DEFAULT_ERROR_MODEL
+    if key not in ERROR_MODELS:
+        raise KeyError(f"unknown error model {key!r}; known: {sorted(ERROR_MODELS)}")
+    return ERROR_MODELS[key](domain, error_rate, nbest_size, rng)

@@ -10,7 +10,8 @@ import numpy as np
 from dm_core.domain import Domain, load_domain
 from dm_core.simulation.agenda import AgendaUser, UserConfig
 from dm_core.simulation.appraisal import AppraisalConfig
-from dm_core.simulation.errors import ErrorModel
+from dm_core.simulation.behaviour import UserBehaviour
+from dm_core.simulation.errors import make_error_model
 from dm_core.simulation.goal import Goal
 from dm_core.simulation.profiles import UserProfile
 
@@ -34,12 +35,15 @@ class UserSimulator:
     ``rng`` is required (a Generator or an int seed); it is split into independent streams for goals,
     user behaviour, appraisal noise and recognition errors, so changing the error rate or the appraisal
     settings leaves the sequence of goals unchanged. Appraisal options come as ``appraisal=AppraisalConfig``
-    or as the keywords ``p_flip``, ``coverage``, ``cues``.
+    or as the keywords ``p_flip``, ``coverage``, ``cues``. ``user`` names the simulated user (its behaviour,
+    ``behaviour.py``), ``error_model`` the channel (``errors.ERROR_MODELS``). A user who hangs up is heard for
+    certain (the line drops): its ``bye()`` bypasses the channel.
     """
 
     def __init__(self, domain: "Domain | str" = "towninfo", profile: "str | UserProfile" = "average",
                  error_rate: float = 0.15, nbest: int = 3, rng: "np.random.Generator | int | None" = None,
                  appraisal: "AppraisalConfig | Mapping[str, Any] | None" = None, config: UserConfig | None = None,
+                 user: "str | UserBehaviour | None" = None, error_model: str | None = None,
                  **appraisal_options: Any) -> None:
         if rng is None:
             raise TypeError("UserSimulator needs rng (a numpy Generator or an int seed)")
@@ -52,8 +56,8 @@ class UserSimulator:
             appraisal = replace(appraisal, **appraisal_options)
         config = replace(config or UserConfig(), appraisal=appraisal)
         user_rng, error_rng = rng.spawn(2)
-        self.user = AgendaUser(self.domain, profile, user_rng, config)
-        self.errors = ErrorModel(self.domain, error_rate, nbest, error_rng)
+        self.user = AgendaUser(self.domain, profile, user_rng, config, behaviour=user)
+        self.errors = make_error_model(error_model, self.domain, error_rate, nbest, error_rng)
 
     @property
     def goal(self) -> Goal | None:
@@ -76,7 +80,7 @@ class UserSimulator:
     def reply(self, system_act: str) -> SimReply:
         """The user's answer to ``system_act``, corrupted by the error model, with the user's rating of it."""
         true = self.user.respond(system_act)
-        nbest = self.errors.corrupt(true)
+        nbest = [(true, 1.0)] if self.user.hung_up else self.errors.corrupt(true)
         appraisal = self.user.appraise(system_act)
         self.user.note_recognition(nbest[0][0] == true)
         return SimReply(true, nbest, appraisal, self.user.finished, self.user.last_psi, dict(self.user.last_cues))

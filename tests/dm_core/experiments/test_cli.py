@@ -1,0 +1,29 @@
+"""``socialdm simulate`` and ``train`` take the simulated user and the error model by name."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from dm_core.cli import main
+
+
+def test_simulate_with_a_named_user_and_error_model(capsys):
+    assert main(["simulate", "--dialogues", "3", "--user", "act-checker", "--error-model", "dstc2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["user"] == "act-checker" and out["error_model"] == "dstc2" and out["dialogues"] == 3
+
+
+def test_train_records_the_user_and_error_model(tmp_path, capsys):
+    path = tmp_path / "p.json"
+    assert main(["train", "--dialogues", "2", "--user", "dstc2-caller", "--error-model", "dstc2",
+                 "--out", str(path), "--json"]) == 0
+    meta = json.loads(path.read_text())["meta"]
+    assert meta["user"] == "dstc2-caller" and meta["error_model"] == "dstc2"
+    assert "--user dstc2-caller --error-model dstc2" in meta["command"]
+
+
+def test_an_unknown_user_is_refused():
+    with pytest.raises(KeyError, match="unknown simulated user"):
+        main(["simulate", "--dialogues", "1", "--user", "nobody"])
