@@ -2,7 +2,8 @@
 
 Reads the DSTC2 training calls (``log.json`` + ``label.json`` per call, the challenge's layout) and writes
 ``dm_core/simulation/data/dstc2_fit.json``: the live SLU N-best's length, its top score when right and when
-wrong (Beta fits by moments), the mass left outside the first five hypotheses, and how often the callers
+wrong (Beta fits by moments, overall and per list length), the mass left outside the first five
+hypotheses, and how often the callers
 thank mid-call, over-answer, correct with deny/negate, ask confirm questions, ask for alternatives, change
 their goal and hang up. Usage::
 
@@ -38,6 +39,8 @@ def fit(root: Path) -> dict:
     calls = (root / "dstc2_train.flist").read_text().split()
     length = Counter()
     top_right, top_wrong, leftover = [], [], []
+    top_by_length: dict[tuple[int, bool], list[float]] = {}
+    leftover_by_length: dict[int, list[float]] = {}
     true_lower = wrong_turns = turns = 0
     items_per_turn = Counter()
     thank_mid = confirm_calls = reqalts_after_offer = goal_change = goal_change_after_offer = hangup = 0
@@ -60,8 +63,13 @@ def fit(root: Path) -> dict:
                 turns += 1
                 length[min(len(hyps), 5)] += 1
                 top = hyps[0]
-                (top_right if _items(top["slu-hyp"]) == true else top_wrong).append(min(max(top["score"], 1e-4), 1 - 1e-4))
-                leftover.append(min(max(1.0 - sum(h["score"] for h in hyps[:5]), 1e-4), 1 - 1e-4))
+                score = min(max(top["score"], 1e-4), 1 - 1e-4)
+                right = _items(top["slu-hyp"]) == true
+                (top_right if right else top_wrong).append(score)
+                top_by_length.setdefault((min(len(hyps), 5), right), []).append(score)
+                rest = min(max(1.0 - sum(h["score"] for h in hyps[:5]), 1e-4), 1 - 1e-4)
+                leftover.append(rest)
+                leftover_by_length.setdefault(min(len(hyps), 5), []).append(rest)
                 if _items(top["slu-hyp"]) != true:
                     wrong_turns += 1
                     true_lower += any(_items(h["slu-hyp"]) == true for h in hyps[1:5])
@@ -104,6 +112,11 @@ def fit(root: Path) -> dict:
         "top_score_right": _beta(top_right),
         "top_score_wrong": _beta(top_wrong),
         "leftover_mass": _beta(leftover),
+        "top_score_by_length": {f"{n}_{'right' if r else 'wrong'}": _beta(xs) if n > 1 else
+                                {"mean": round(sum(xs) / len(xs), 4), "n": len(xs)}
+                                for (n, r), xs in sorted(top_by_length.items())},
+        "leftover_by_length": {str(n): _beta(xs) if n == 5 else {"mean": round(sum(xs) / len(xs), 4), "n": len(xs)}
+                               for n, xs in sorted(leftover_by_length.items())},
         "items_per_turn": {str(k): round(items_per_turn[k] / total_items, 4) for k in range(1, 4)},
         "p_thank_mid_call": round(thank_mid / n, 4),
         "p_overanswer": round(overanswers / answers, 4),

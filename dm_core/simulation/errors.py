@@ -131,12 +131,13 @@ def load_dstc2_fit() -> dict[str, Any]:
 
 
 class DSTC2ErrorModel(ErrorModel):
-    """A DSTC2-like N-best: 1–5 hypotheses with the live SLU's length distribution; the top one is wrong with
-    probability e, and then the true act is further down with the fitted probability; the top score comes
-    from the Beta fitted to DSTC2's top scores when right or when wrong (means 0.87 and 0.77: much less
-    informative than ``beta``'s 0.71 / 0.29), the mass outside the list from the fitted left-over Beta, and
-    the rest is shared at random among the lower hypotheses (none above the top). ``nbest_size`` is unused:
-    the length is drawn."""
+    """A DSTC2-like N-best, from the live SLU of the DSTC2 training calls: 1–5 hypotheses with that length
+    distribution; the top one is wrong with probability e, and then the true act is further down with the
+    fitted probability. Scores follow the data's, which say little about being right: a one-entry list
+    scores 1.0 right or wrong; longer lists draw the top score from the Beta fitted for that length and for
+    a right or a wrong top (e.g. means 0.67 / 0.58 for five entries), five-entry lists (cut from longer ones)
+    leave the fitted mass outside, and the rest is shared at random among the lower hypotheses (none above
+    the top). ``nbest_size`` is unused: the length is drawn."""
 
     def __init__(self, domain: Domain, error_rate: float, nbest_size: int, rng: np.random.Generator,
                  fit: Mapping[str, Any] | None = None) -> None:
@@ -144,9 +145,11 @@ class DSTC2ErrorModel(ErrorModel):
         fit = fit or load_dstc2_fit()
         lengths = np.array([fit["nbest_length"][str(k)] for k in range(1, 6)], dtype=float)
         self.lengths = lengths / lengths.sum()
-        self.right_beta = (fit["top_score_right"]["a"], fit["top_score_right"]["b"])
-        self.wrong_beta = (fit["top_score_wrong"]["a"], fit["top_score_wrong"]["b"])
-        self.leftover_beta = (fit["leftover_mass"]["a"], fit["leftover_mass"]["b"])
+        by_length = fit["top_score_by_length"]
+        self.top_beta = {(n, right): (by_length[f"{n}_{'right' if right else 'wrong'}"]["a"],
+                                      by_length[f"{n}_{'right' if right else 'wrong'}"]["b"])
+                         for n in range(2, 6) for right in (True, False)}
+        self.leftover_beta = (fit["leftover_by_length"]["5"]["a"], fit["leftover_by_length"]["5"]["b"])
         self.p_true_lower = float(fit["true_lower_given_top_wrong"])
 
     def corrupt(self, user_act: str) -> list[tuple[str, float]]:
@@ -163,14 +166,14 @@ class DSTC2ErrorModel(ErrorModel):
             h = self.confuse(true)
             if h not in hyps and h not in lower and h != true:
                 lower.append(h)
+        if not lower:
+            return [(hyps[0], 1.0)]
         lower = [lower[i] for i in self.rng.permutation(len(lower))]
-        left = float(self.rng.beta(*self.leftover_beta))
-        top = min(max(float(self.rng.beta(*(self.right_beta if right else self.wrong_beta))), 1e-6), 1.0 - left)
-        scores = [top]
-        if lower:
-            share = self.rng.dirichlet(np.ones(len(lower))) * max(0.0, 1.0 - top - left)
-            scores += sorted((min(float(x), top) for x in share), reverse=True)
-        return list(zip(hyps + lower, scores))
+        n = 1 + len(lower)
+        left = float(self.rng.beta(*self.leftover_beta)) if n == 5 else 0.0
+        top = min(max(float(self.rng.beta(*self.top_beta[(n, right)])), 1e-6), 1.0 - left)
+        share = self.rng.dirichlet(np.ones(len(lower))) * max(0.0, 1.0 - top - left)
+        return [(hyps[0], top)] + list(zip(lower, sorted((min(float(x), top) for x in share), reverse=True)))
 
 
 ERROR_MODELS = {"beta": ErrorModel, "dstc2": DSTC2ErrorModel}

@@ -10,7 +10,7 @@ from dm_core.simulation import DSTC2ErrorModel, ErrorModel, UserSimulator, make_
 ACT = "inform(area=north,food=chinese)"
 
 
-def test_lists_have_one_to_five_entries_best_first_and_leave_mass_over(towninfo):
+def test_lists_have_one_to_five_entries_best_first_and_five_leave_mass_over(towninfo):
     em = DSTC2ErrorModel(towninfo, 0.3, 3, np.random.default_rng(0))
     lists = [em.corrupt(ACT) for _ in range(3000)]
     lengths = {len(x) for x in lists}
@@ -21,7 +21,8 @@ def test_lists_have_one_to_five_entries_best_first_and_leave_mass_over(towninfo)
         assert len({h for h, _ in x}) == len(x)
     wrong_top = np.mean([x[0][0] != ACT for x in lists])
     assert abs(wrong_top - 0.3) < 0.03
-    assert np.mean([sum(s for _, s in x) < 1.0 for x in lists]) > 0.99
+    assert all(x[0][1] == 1.0 for x in lists if len(x) == 1)  # as DSTC2's SLU: one entry scores 1, right or wrong
+    assert all(sum(s for _, s in x) < 1.0 for x in lists if len(x) == 5)  # cut from a longer list: mass left over
 
 
 def test_its_scores_tell_right_from_wrong_less_than_the_beta_model(towninfo):
