@@ -8,10 +8,11 @@ knob's source.
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
+
+from dm_core.simulation.named import load_named, resolve_named
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 USERS_FILE = DATA_DIR / "users.json"
@@ -85,18 +86,9 @@ class UserBehaviour:
 
 def load_users(path: str | Path | None = None) -> dict[str, UserBehaviour]:
     """Every named user of a users file (the shipped one by default)."""
-    raw = json.loads(Path(path or USERS_FILE).read_text())
-    return {name: UserBehaviour.from_dict(d, name=name) for name, d in raw.items() if not name.startswith("_")}
+    return load_named(path or USERS_FILE, UserBehaviour)
 
 
 def get_user(user: "str | UserBehaviour | Mapping[str, Any] | None") -> UserBehaviour:
     """A behaviour from its shipped name (None: today's user, ``socialdm``), a dict, or as is."""
-    if isinstance(user, UserBehaviour):
-        return user
-    if isinstance(user, Mapping):
-        return UserBehaviour.from_dict(user, name=user.get("name", "custom"))
-    users = load_users()
-    name = user or DEFAULT_USER
-    if name not in users:
-        raise KeyError(f"unknown simulated user {name!r}; known: {sorted(users)}")
-    return users[name]
+    return resolve_named(DEFAULT_USER if user is None else user, UserBehaviour, load_users, "simulated user")

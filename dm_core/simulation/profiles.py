@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
+
+from dm_core.simulation.named import load_named, resolve_named
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 PROFILES_FILE = DATA_DIR / "profiles.json"
@@ -51,17 +52,9 @@ class UserProfile:
 
 def load_profiles(path: str | Path | None = None) -> dict[str, UserProfile]:
     """All profiles of a profiles file (the shipped one by default), by name."""
-    raw = json.loads(Path(path or PROFILES_FILE).read_text())
-    return {name: UserProfile.from_dict(d, name=name) for name, d in raw.items()}
+    return load_named(path or PROFILES_FILE, UserProfile)
 
 
 def get_profile(profile: "str | UserProfile | Mapping[str, Any]") -> UserProfile:
     """A profile from its shipped name, a dict, or as is."""
-    if isinstance(profile, UserProfile):
-        return profile
-    if isinstance(profile, Mapping):
-        return UserProfile.from_dict(profile, name=profile.get("name", "custom"))
-    profiles = load_profiles()
-    if profile not in profiles:
-        raise KeyError(f"unknown user profile {profile!r}; known: {sorted(profiles)}")
-    return profiles[profile]
+    return resolve_named(profile, UserProfile, load_profiles, "user profile")
