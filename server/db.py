@@ -140,8 +140,7 @@ class _GroupCommit:
 
         The savepoint is plain SQL (SQLAlchemy's nested transaction costs ~30 times more); ORM changes of the
         unit are flushed before its release, and a failed unit also forgets the ORM objects of the group
-        (their rows may be gone). The session's ``info[DBAPI]`` lets the repository run its prebuilt
-        statements on the connection directly.
+        (their rows may be gone).
         """
         with self.mutex:
             self.active += 1

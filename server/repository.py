@@ -1,123 +1,21 @@
 """Every SQL query of the server; services call these inside the transactions they own.
 
-The statements of a turn, an appraisal and a session's end are built once, with bound parameters, and on
-SQLite they run through ``_Fast``: compiled once, then executed on the DBAPI connection with SQLAlchemy's own
-type processors. SQLAlchemy's per-execution work (ORM session, compile-cache look-up, result objects) costs
-~50-120 µs a statement against ~3 µs for SQLite itself.
+The statements of a turn, an appraisal and a session's end are Core statements built once at import, with
+bound parameters, so SQLAlchemy's statement cache compiles each once; they run through ``Session.execute``.
 """
 
 from __future__ import annotations
 
-from collections import namedtuple
 from dataclasses import dataclass
 from datetime import datetime
-from typing import Any, Callable, Sequence
+from typing import Any, Sequence
 
 from sqlalchemy import Select, and_, bindparam, case, delete, func, insert, select, update
-from sqlalchemy.exc import DBAPIError
 from sqlalchemy.orm import Session
 from sqlalchemy.orm.attributes import set_committed_value
-from sqlalchemy.sql.dml import Insert
 
-from server.db import DBAPI
 from server.models import (Appraisal, Condition, ConsentRecord, DialogueSession, EndAnswer, Participant,
                            PolicySnapshot, PolicyUpdate, Trial, Turn)
-
-
-class _Fast:
-    """One prebuilt Core statement, run on SQLite's DBAPI connection without SQLAlchemy's per-call machinery.
-
-    Per set of parameter names it compiles the statement once for the dialect and keeps the positional order,
-    SQLAlchemy's bind processors (JSON, UTC datetimes, booleans) and, for a SELECT, the result processors. An
-    INSERT gets the Python-side column defaults SQLAlchemy would have filled in. On other dialects the statement
-    goes through ``Session.execute`` unchanged. DBAPI errors are raised wrapped as
-    SQLAlchemy's (``IntegrityError`` ...), as ``Session.execute`` would.
-    """
-
-    def __init__(self, stmt: Any) -> None:
-        self.stmt = stmt
-        self._plans: dict[tuple, tuple] = {}
-        self._defaults: list[tuple[str, Callable[[], Any]]] = []
-        self._row: Any = None
-        if getattr(stmt, "is_select", False):
-            self._row = namedtuple("Row", [c.key for c in stmt.selected_columns])
-        if isinstance(stmt, Insert):
-            for col in stmt.table.columns:
-                d = col.default
-                if d is not None and getattr(d, "is_scalar", False):
-                    self._defaults.append((col.key, lambda v=d.arg: v))
-                elif d is not None and getattr(d, "is_callable", False):
-                    self._defaults.append((col.key, lambda f=d.arg: f(None)))
-
-    def _plan(self, dialect: Any, keys: tuple) -> tuple:
-        plan = self._plans.get(keys)
-        if plan is None:
-            compiled = self.stmt.compile(dialect=dialect, column_keys=list(keys))
-            names = list(compiled.positiontup or [])
-            procs = compiled._bind_processors
-            binds = [(n, procs.get(n), compiled.binds[n]) for n in names]
-            out = None
-            if self._row is not None:
-                out = [c.type.dialect_impl(dialect).result_processor(dialect, None)
-                       for c in self.stmt.selected_columns]
-            plan = self._plans[keys] = (compiled.string, binds, out)
-        return plan
-
-    def run(self, s: Session, params: dict[str, Any]) -> Any:
-        """Execute on SQLite's DBAPI connection: (cursor, result processors), or None on another dialect."""
-        if self._defaults:
-            params = dict(params)
-            for key, make in self._defaults:
-                if key not in params:
-                    params[key] = make()
-        held = s.info.get(DBAPI)
-        if held is None:
-            conn = s.connection()
-            dialect, raw = conn.dialect, None
-        else:
-            dialect, raw = held
-        if dialect.name != "sqlite" or dialect.paramstyle != "qmark":
-            return None
-        if raw is None:
-            raw = conn.connection.dbapi_connection
-        sql, binds, out = self._plan(dialect, tuple(params))
-        args = []
-        for name, proc, bp in binds:
-            v = params[name] if name in params else bp.effective_value
-            args.append(v if proc is None else proc(v))
-        try:
-            cur = raw.execute(sql, args)
-        except dialect.loaded_dbapi.Error as e:
-            raise DBAPIError.instance(sql, args, e, dialect.loaded_dbapi.Error, dialect=dialect) from e
-        return cur, out
-
-    def execute(self, s: Session, params: dict[str, Any]) -> int | None:
-        """Run a write; returns the new row's id for an INSERT (SQLite's lastrowid or the inserted key)."""
-        got = self.run(s, params)
-        if got is None:
-            r = s.execute(self.stmt, params)
-            return r.inserted_primary_key[0] if isinstance(self.stmt, Insert) and r.inserted_primary_key else None
-        return got[0].lastrowid
-
-    def rows(self, s: Session, params: dict[str, Any]) -> list[Any]:
-        """Every row of a SELECT, as named tuples of processed values."""
-        got = self.run(s, params)
-        if got is None:
-            return [self._row(*r) for r in s.execute(self.stmt, params).all()]
-        cur, out = got
-        make = self._row
-        if not any(out):
-            return [make(*r) for r in cur.fetchall()]
-        return [make(*[v if p is None else p(v) for p, v in zip(out, r)]) for r in cur.fetchall()]
-
-    def first(self, s: Session, params: dict[str, Any]) -> Any:
-        rows = self.rows(s, params)
-        return rows[0] if rows else None
-
-    def scalar(self, s: Session, params: dict[str, Any]) -> Any:
-        row = self.first(s, params)
-        return None if row is None else row[0]
-
 
 _T = Turn.__table__.c
 _A = Appraisal.__table__.c
@@ -127,54 +25,52 @@ _SID, _IDX = bindparam("sid"), bindparam("idx")
 _LOCKED = {"populate_existing": True}
 _GET_CONDITION = select(Condition).where(Condition.id == bindparam("cid"))
 _GET_CONDITION_LOCKED = _GET_CONDITION.with_for_update().execution_options(**_LOCKED)
-_CONDITION_HEAD = _Fast(select(_C.head_seq).where(_C.id == bindparam("cid")))
-_LOCK_CONDITION = _Fast(select(_C.id, _C.frozen, _C.head_seq).where(_C.id == bindparam("cid")).with_for_update())
-_SET_HEAD = _Fast(update(Condition.__table__).where(_C.id == bindparam("cid_")))
+_CONDITION_HEAD = select(_C.head_seq).where(_C.id == bindparam("cid"))
+_LOCK_CONDITION = select(_C.id, _C.frozen, _C.head_seq).where(_C.id == bindparam("cid")).with_for_update()
+_SET_HEAD = update(Condition.__table__).where(_C.id == bindparam("cid_"))
 _GET_SESSION = select(DialogueSession).where(DialogueSession.id == _SID)
 _SESSION_COLUMNS = (_S.id, _S.trial_id, _S.condition_id, _S.scenario, _S.seed, _S.turns, _S.ended, _S.ended_by,
                     _S.finalized, _S.expired, _S.success, _S.answered, _S.completion_code, _S.last_activity_at)
-_LOCK_SESSION = _Fast(select(*_SESSION_COLUMNS).where(_S.id == _SID).with_for_update())
+_LOCK_SESSION = select(*_SESSION_COLUMNS).where(_S.id == _SID).with_for_update()
 # A turn's one read of its session: the row, the index of a turn already sent under this turn_id, and the counted
 # rating of the last system turn (whose appraisal window the utterance closes).
-_LOCK_SESSION_FOR_TURN = _Fast(select(
+_LOCK_SESSION_FOR_TURN = select(
     *_SESSION_COLUMNS,
     select(_T["index"]).where(_T.session_id == _S.id, _T.turn_id == bindparam("tid")).limit(1)
     .scalar_subquery().label("done_index"),
     select(_A.value).where(_A.session_id == _S.id, _A.turn_index == _S.turns - 1, _A.late.is_(False))
     .order_by(_A.id.desc()).limit(1).scalar_subquery().label("last_appraisal"),
-).where(_S.id == _SID).with_for_update(of=DialogueSession.__table__))
-_DIALOGUE_STATE = _Fast(select(_S.dialogue_state).where(_S.id == _SID))
-_SESSION_CONDITION = _Fast(select(_S.condition_id).where(_S.id == _SID))
-_UPDATE_SESSION = _Fast(update(DialogueSession.__table__).where(_S.id == bindparam("sid_")))
-_TURN_REPLY = _Fast(select(_T["index"], _T.system_text, _T.system_act, _T.ended, _T.input_kind, _T.user_text,
-                           _T.user_nbest).where(
-    _T.session_id == _SID, _T.turn_id == bindparam("tid")))
-_TURN_EXISTS = _Fast(select(_T.id).where(_T.session_id == _SID, _T["index"] == _IDX))
-_TURN_OUTCOMES = _Fast(select(_T["index"], _T.system_act, _T.reward).where(_T.session_id == _SID)
-                       .order_by(_T["index"]))
-_TURN_HISTORY = _Fast(select(_T["index"], _T.features, _T.action_index, _T.reward, _T.appraisal)
-                      .where(_T.session_id == _SID, _T["index"] <= _IDX).order_by(_T["index"]))
-_INSERT_TURN = _Fast(insert(Turn.__table__))
-_SET_OUTCOME = _Fast(update(Turn.__table__).where(_T.session_id == bindparam("sid_"), _T["index"] == bindparam("idx_")))
-_APPRAISAL_BY_FEEDBACK = _Fast(select(_A.turn_index, _A.value, _A.late).where(_A.session_id == _SID,
-                                                                              _A.feedback_id == bindparam("fid")))
-_COUNTED_APPRAISAL = _Fast(select(_A.value).where(_A.session_id == _SID, _A.turn_index == _IDX, _A.late.is_(False))
-                           .order_by(_A.id.desc()).limit(1))
-_INSERT_APPRAISAL = _Fast(insert(Appraisal.__table__))
-_INSERT_LOG_ENTRY = _Fast(insert(PolicyUpdate.__table__))
-_SESSION_COUNTS = _Fast(select(_S.condition_id, func.count().label("n")).where(_S.trial_id == bindparam("trial"))
-                        .group_by(_S.condition_id))
-_SCENARIO_COUNTS = _Fast(select(_S.scenario_id, func.count().label("n")).where(_S.condition_id == bindparam("cid"))
-                         .group_by(_S.scenario_id))
+).where(_S.id == _SID).with_for_update(of=DialogueSession.__table__)
+_DIALOGUE_STATE = select(_S.dialogue_state).where(_S.id == _SID)
+_SESSION_CONDITION = select(_S.condition_id).where(_S.id == _SID)
+_UPDATE_SESSION = update(DialogueSession.__table__).where(_S.id == bindparam("sid_"))
+_TURN_REPLY = select(_T["index"], _T.system_text, _T.system_act, _T.ended, _T.input_kind, _T.user_text,
+                     _T.user_nbest).where(_T.session_id == _SID, _T.turn_id == bindparam("tid"))
+_TURN_EXISTS = select(_T.id).where(_T.session_id == _SID, _T["index"] == _IDX)
+_TURN_OUTCOMES = select(_T["index"], _T.system_act, _T.reward).where(_T.session_id == _SID).order_by(_T["index"])
+_TURN_HISTORY = (select(_T["index"], _T.features, _T.action_index, _T.reward, _T.appraisal)
+                 .where(_T.session_id == _SID, _T["index"] <= _IDX).order_by(_T["index"]))
+_INSERT_TURN = insert(Turn.__table__)
+_SET_OUTCOME = update(Turn.__table__).where(_T.session_id == bindparam("sid_"), _T["index"] == bindparam("idx_"))
+_APPRAISAL_BY_FEEDBACK = select(_A.turn_index, _A.value, _A.late).where(_A.session_id == _SID,
+                                                                        _A.feedback_id == bindparam("fid"))
+_COUNTED_APPRAISAL = (select(_A.value).where(_A.session_id == _SID, _A.turn_index == _IDX, _A.late.is_(False))
+                      .order_by(_A.id.desc()).limit(1))
+_INSERT_APPRAISAL = insert(Appraisal.__table__)
+_INSERT_LOG_ENTRY = insert(PolicyUpdate.__table__)
+_SESSION_COUNTS = (select(_S.condition_id, func.count().label("n")).where(_S.trial_id == bindparam("trial"))
+                   .group_by(_S.condition_id))
+_SCENARIO_COUNTS = (select(_S.scenario_id, func.count().label("n")).where(_S.condition_id == bindparam("cid"))
+                    .group_by(_S.scenario_id))
 _P = Participant.__table__.c
-_PARTICIPANT_ID = _Fast(select(_P.id).where(_P.trial_id == bindparam("trial"), _P.pseudonym == bindparam("pseudonym")))
-_INSERT_PARTICIPANT = _Fast(insert(Participant.__table__))
-_INSERT_CONSENT = _Fast(insert(ConsentRecord.__table__))
-_INSERT_SESSION = _Fast(insert(DialogueSession.__table__))
-_TRIAL_SECRET = _Fast(select(Trial.__table__.c.secret).where(Trial.__table__.c.id == bindparam("trial")))
+_PARTICIPANT_ID = select(_P.id).where(_P.trial_id == bindparam("trial"), _P.pseudonym == bindparam("pseudonym"))
+_INSERT_PARTICIPANT = insert(Participant.__table__)
+_INSERT_CONSENT = insert(ConsentRecord.__table__)
+_INSERT_SESSION = insert(DialogueSession.__table__)
+_TRIAL_SECRET = select(Trial.__table__.c.secret).where(Trial.__table__.c.id == bindparam("trial"))
 _E = EndAnswer.__table__.c
-_END_ANSWERED = _Fast(select(_E.id).where(_E.session_id == _SID))
-_INSERT_END_ANSWER = _Fast(insert(EndAnswer.__table__))
+_END_ANSWERED = select(_E.id).where(_E.session_id == _SID)
+_INSERT_END_ANSWER = insert(EndAnswer.__table__)
 
 
 @dataclass
@@ -184,6 +80,19 @@ class LockedCondition:
     id: int
     frozen: bool
     head_seq: int
+
+
+@dataclass
+class StoredTurn:
+    """A stored turn's reply and the input it was sent with (what a retried ``turn_id`` is checked against)."""
+
+    index: int
+    system_text: str
+    system_act: str
+    ended: bool
+    input_kind: str | None
+    user_text: str | None
+    user_nbest: list | None
 
 
 @dataclass
@@ -240,18 +149,18 @@ def get_condition(s: Session, condition_id: int, lock: bool = False) -> Conditio
 
 
 def condition_head(s: Session, condition_id: int) -> int | None:
-    return _CONDITION_HEAD.scalar(s, {"cid": condition_id})
+    return s.execute(_CONDITION_HEAD, {"cid": condition_id}).scalar()
 
 
 def lock_condition(s: Session, condition_id: int) -> LockedCondition | None:
     """The condition's id, frozen flag and log head, its row locked (FOR UPDATE where the database has it)."""
-    row = _LOCK_CONDITION.first(s, {"cid": condition_id})
+    row = s.execute(_LOCK_CONDITION, {"cid": condition_id}).first()
     return None if row is None else LockedCondition(int(row.id), bool(row.frozen), int(row.head_seq))
 
 
 def advance_head(s: Session, cond: Condition | LockedCondition, seq: int) -> None:
     """Set a locked condition's log head with one UPDATE, keeping the object in step without a flush."""
-    _SET_HEAD.execute(s, {"cid_": cond.id, "head_seq": seq})
+    s.execute(_SET_HEAD, {"cid_": cond.id, "head_seq": seq})
     if isinstance(cond, Condition):
         set_committed_value(cond, "head_seq", seq)
     else:
@@ -259,34 +168,34 @@ def advance_head(s: Session, cond: Condition | LockedCondition, seq: int) -> Non
 
 
 def trial_secret(s: Session, trial_id: str) -> str | None:
-    return _TRIAL_SECRET.scalar(s, {"trial": trial_id})
+    return s.execute(_TRIAL_SECRET, {"trial": trial_id}).scalar()
 
 
 def session_counts(s: Session, trial_id: str) -> dict[int, int]:
-    return {cid: n for cid, n in _SESSION_COUNTS.rows(s, {"trial": trial_id})}
+    return {cid: n for cid, n in s.execute(_SESSION_COUNTS, {"trial": trial_id}).all()}
 
 
 def scenario_counts(s: Session, condition_id: int) -> dict[str, int]:
-    return {sid: n for sid, n in _SCENARIO_COUNTS.rows(s, {"cid": condition_id}) if sid is not None}
+    return {sid: n for sid, n in s.execute(_SCENARIO_COUNTS, {"cid": condition_id}).all() if sid is not None}
 
 # participants and consent
 
 
 def participant_id_for(s: Session, trial_id: str, pseudonym: str) -> int:
     """The id of the trial's participant with this pseudonym, inserted if new (Core statements, no ORM objects)."""
-    pid = _PARTICIPANT_ID.scalar(s, {"trial": trial_id, "pseudonym": pseudonym})
+    pid = s.execute(_PARTICIPANT_ID, {"trial": trial_id, "pseudonym": pseudonym}).scalar()
     if pid is None:
-        pid = _INSERT_PARTICIPANT.execute(s, {"trial_id": trial_id, "pseudonym": pseudonym})
+        pid = s.execute(_INSERT_PARTICIPANT, {"trial_id": trial_id, "pseudonym": pseudonym}).inserted_primary_key[0]
     return int(pid)
 
 
 def insert_consent(s: Session, values: dict[str, Any]) -> None:
-    _INSERT_CONSENT.execute(s, values)
+    s.execute(_INSERT_CONSENT, values)
 
 
 def insert_session(s: Session, values: dict[str, Any]) -> None:
     """Insert a new session row with a Core INSERT (the turn that uses it next loads it)."""
-    _INSERT_SESSION.execute(s, values)
+    s.execute(_INSERT_SESSION, values)
 
 # sessions and turns
 
@@ -302,51 +211,52 @@ def lock_session(s: Session, session_id: str, turn_id: str | None = None) -> Ses
     counted rating of the session's last system turn.
     """
     if turn_id is None:
-        row = _LOCK_SESSION.first(s, {"sid": session_id})
+        row = s.execute(_LOCK_SESSION, {"sid": session_id}).first()
     else:
-        row = _LOCK_SESSION_FOR_TURN.first(s, {"sid": session_id, "tid": turn_id})
+        row = s.execute(_LOCK_SESSION_FOR_TURN, {"sid": session_id, "tid": turn_id}).first()
     return None if row is None else SessionRecord(*row)
 
 
 def dialogue_state(s: Session, session_id: str) -> dict | None:
     """A session's stored dialogue state (read only when this process has no live copy at that turn)."""
-    return _DIALOGUE_STATE.scalar(s, {"sid": session_id})
+    return s.execute(_DIALOGUE_STATE, {"sid": session_id}).scalar()
 
 
 def update_session(s: Session, sess: SessionRecord, **values: Any) -> None:
     """Store some columns of a locked session with one UPDATE and keep the record in step."""
-    _UPDATE_SESSION.execute(s, {"sid_": sess.id, **values})
+    s.execute(_UPDATE_SESSION, {"sid_": sess.id, **values})
     for k, v in values.items():
         if hasattr(sess, k):
             setattr(sess, k, v)
 
 
 def session_condition_id(s: Session, session_id: str) -> int | None:
-    return _SESSION_CONDITION.scalar(s, {"sid": session_id})
+    return s.execute(_SESSION_CONDITION, {"sid": session_id}).scalar()
 
 
 def pseudonym_of(s: Session, participant_id: int) -> str | None:
     return s.scalar(select(Participant.pseudonym).where(Participant.id == participant_id))
 
 
-def turn_reply_by_client_id(s: Session, session_id: str, turn_id: str) -> Any:
+def turn_reply_by_client_id(s: Session, session_id: str, turn_id: str) -> StoredTurn | None:
     """The turn a client already sent under ``turn_id``: its reply (index, system text and act, ended) and the
     input it was sent with (input kind, text, N-best), or None."""
-    return _TURN_REPLY.first(s, {"sid": session_id, "tid": turn_id})
+    row = s.execute(_TURN_REPLY, {"sid": session_id, "tid": turn_id}).first()
+    return None if row is None else StoredTurn(**row._mapping)
 
 
 def turn_exists(s: Session, session_id: str, index: int) -> bool:
-    return _TURN_EXISTS.first(s, {"sid": session_id, "idx": index}) is not None
+    return s.execute(_TURN_EXISTS, {"sid": session_id, "idx": index}).first() is not None
 
 
 def turn_outcomes(s: Session, session_id: str) -> Sequence[Any]:
     """Every turn's index, system act and task reward, in order (what judging a dialogue's end needs)."""
-    return _TURN_OUTCOMES.rows(s, {"sid": session_id})
+    return s.execute(_TURN_OUTCOMES, {"sid": session_id}).all()
 
 
 def insert_turn(s: Session, values: dict[str, Any]) -> None:
     """Append a turn row with a Core INSERT (turn rows are append-only; no ORM object is needed)."""
-    _INSERT_TURN.execute(s, values)
+    s.execute(_INSERT_TURN, values)
 
 
 def turns_of(s: Session, session_id: str) -> Sequence[Turn]:
@@ -355,12 +265,12 @@ def turns_of(s: Session, session_id: str) -> Sequence[Turn]:
 
 def turn_history(s: Session, session_id: str, upto: int) -> Sequence[Any]:
     """Turns 0..upto of a session with only what a transition and the shaper need (no belief, no candidates)."""
-    return _TURN_HISTORY.rows(s, {"sid": session_id, "idx": upto})
+    return s.execute(_TURN_HISTORY, {"sid": session_id, "idx": upto}).all()
 
 
 def set_turn_outcome(s: Session, session_id: str, index: int, values: dict[str, Any]) -> None:
     """Store a completed transition's rewards, appraisal and log entry on its turn row."""
-    _SET_OUTCOME.execute(s, {"sid_": session_id, "idx_": index, **values})
+    s.execute(_SET_OUTCOME, {"sid_": session_id, "idx_": index, **values})
 
 
 def expired_session_ids(s: Session, before: datetime, limit: int = 100) -> list[str]:
@@ -373,16 +283,16 @@ def expired_session_ids(s: Session, before: datetime, limit: int = 100) -> list[
 
 def appraisal_by_feedback_id(s: Session, session_id: str, feedback_id: str) -> Any:
     """The stored click a client sent under ``feedback_id`` (turn_index, value, late), or None."""
-    return _APPRAISAL_BY_FEEDBACK.first(s, {"sid": session_id, "fid": feedback_id})
+    return s.execute(_APPRAISAL_BY_FEEDBACK, {"sid": session_id, "fid": feedback_id}).first()
 
 
 def insert_appraisal(s: Session, values: dict[str, Any]) -> None:
-    _INSERT_APPRAISAL.execute(s, values)
+    s.execute(_INSERT_APPRAISAL, values)
 
 
 def counted_appraisal(s: Session, session_id: str, index: int) -> int | None:
     """The last on-time rating of system turn ``index`` (the one that counts), or None."""
-    return _COUNTED_APPRAISAL.scalar(s, {"sid": session_id, "idx": index})
+    return s.execute(_COUNTED_APPRAISAL, {"sid": session_id, "idx": index}).scalar()
 
 
 def appraisals_of(s: Session, session_id: str) -> Sequence[Appraisal]:
@@ -390,11 +300,11 @@ def appraisals_of(s: Session, session_id: str) -> Sequence[Appraisal]:
 
 
 def end_answered(s: Session, session_id: str) -> bool:
-    return _END_ANSWERED.first(s, {"sid": session_id}) is not None
+    return s.execute(_END_ANSWERED, {"sid": session_id}).first() is not None
 
 
 def insert_end_answer(s: Session, values: dict[str, Any]) -> None:
-    _INSERT_END_ANSWER.execute(s, values)
+    s.execute(_INSERT_END_ANSWER, values)
 
 
 def end_answer_of(s: Session, session_id: str) -> EndAnswer | None:
@@ -405,7 +315,7 @@ def end_answer_of(s: Session, session_id: str) -> EndAnswer | None:
 
 def insert_log_entry(s: Session, values: dict[str, Any]) -> None:
     """Append one policy-log entry with a Core INSERT (the log is append-only)."""
-    _INSERT_LOG_ENTRY.execute(s, values)
+    s.execute(_INSERT_LOG_ENTRY, values)
 
 
 def log_entries(s: Session, condition_id: int, after: int, upto: int) -> Sequence[PolicyUpdate]:
