@@ -54,12 +54,6 @@ class Learning:
                 rt = self._runtimes[condition_id] = Runtime(condition_id, config)
             return rt
 
-    def invalidate_all(self) -> None:
-        """Forget every in-memory policy (after a failed commit): the next use rebuilds it from the log."""
-        with self._guard:
-            for rt in self._runtimes.values():
-                rt.invalidate()
-
     def initial_state(self, config: ConditionConfig) -> dict:
         return engine.start_policy(config, self.domain, self.base).to_dict()
 

@@ -60,8 +60,3 @@ class LiveSessions:
             self._dialogues.move_to_end(session_id)
             while len(self._dialogues) > DIALOGUE_CACHE:
                 self._dialogues.popitem(last=False)
-
-    def forget_dialogues(self) -> None:
-        """Drop every live dialogue (after a failed commit they may be ahead of the store)."""
-        with self._guard:
-            self._dialogues.clear()

@@ -58,7 +58,7 @@ class TrialService:
         self.settings = settings
         self.config = config
         self.base = base
-        self.db = db or Database(settings.database_url, settings.sqlite_busy_timeout_ms, settings.commit_delay_ms)
+        self.db = db or Database(settings.database_url, settings.sqlite_busy_timeout_ms)
         self.domain: Domain = load_domain(config.domain if "/" not in config.domain else str(base / config.domain))
         problems = check_scenarios(config, self.domain)
         if problems:
@@ -73,7 +73,6 @@ class TrialService:
         self._parser: Any = None
         self.consent_digest = hashlib.sha256(config.consent.text.encode()).hexdigest()
         self.live = LiveSessions(self.domain, lambda: self.parser)
-        self.db.on_failed_commit.append(self._forget_live_state)
 
     @property
     def parser(self) -> Any:
@@ -171,31 +170,23 @@ class TrialService:
 
     @contextmanager
     def locked_write(self, rt: Runtime, session_id: str | None = None) -> Iterator[tuple[Session, list[Callable[[], None]]]]:
-        """One write under the session's and the condition's locks.
+        """One write transaction under the session's and the condition's locks, committed when the block ends.
 
-        Callbacks put in ``after`` run once the write has gone through, still under the locks. Any failure but a
-        typed ``AppError`` drops the condition's live state (it may be ahead of the store). The caller goes on
-        only once the write is durable.
+        Callbacks put in ``after`` run once the commit has gone through, still under the locks. Any failure but a
+        typed ``AppError`` drops the condition's live state (it may be ahead of the store).
         """
         after: list[Callable[[], None]] = []
-        try:
-            with self.session_lock(session_id) if session_id is not None else nullcontext(), rt.lock:
-                try:
-                    with self.db.writing(wait=False) as s:
-                        yield s, after
-                except AppError:
-                    raise
-                except BaseException:
-                    rt.invalidate()
-                    raise
-                for fn in after:
-                    fn()
-        finally:
-            self.db.durable()
-
-    def _forget_live_state(self) -> None:
-        self.learning.invalidate_all()
-        self.live.forget_dialogues()
+        with self.session_lock(session_id) if session_id is not None else nullcontext(), rt.lock:
+            try:
+                with self.db.writing() as s:
+                    yield s, after
+            except AppError:
+                raise
+            except BaseException:
+                rt.invalidate()
+                raise
+            for fn in after:
+                fn()
 
     # the participant-facing calls
 

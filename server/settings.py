@@ -38,8 +38,6 @@ class Settings(BaseSettings):
     sweep_interval_s: float = 30.0
     checkpoint_every: int = 200
     sqlite_busy_timeout_ms: int = 30000
-    commit_delay_ms: float = Field(default=0.5, ge=0, le=50,
-                                   description="SQLite: how long a group commit waits for requests about to join it")
     service_threads: int = Field(default=4, ge=1, le=256,
                                  description="threads running participant requests (the work holds the GIL: few)")
 

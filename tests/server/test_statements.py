@@ -8,12 +8,11 @@ from server_helpers import rate, say, start, trace_sql
 def _traced(client) -> list[str]:
     """Every statement SQLite runs on the app's connections from now on (the pool is reopened to trace it)."""
     db = client.app.state.trials.db
-    db.durable()
     db.engine.pool.dispose()
     return trace_sql(db.engine)
 
 
-def test_a_learning_turn_is_ten_statements_plus_its_group_commit(client):
+def test_a_learning_turn_is_ten_statements_in_one_transaction(client):
     sid = start(client, condition="social")["session_id"]
     assert say(client, sid, "t0", acts="inform(type=restaurant,food=chinese,pricerange=cheap)").status_code == 200
     seen = _traced(client)
@@ -21,10 +20,10 @@ def test_a_learning_turn_is_ten_statements_plus_its_group_commit(client):
     n_appraisal = len(seen)
     assert say(client, sid, "t1", acts="inform(area=north)").status_code == 200
     turn = [s.split()[0].upper() for s in seen[n_appraisal:]]
-    # the group's BEGIN IMMEDIATE and COMMIT (shared by every request of a group under load), the request's savepoint
-    # and release, one locked read of the session (with its replayed turn_id and counted rating), the condition's
-    # head, the turn history, the log entry, the new head, the completed turn's outcome, the new turn, the session
-    assert turn.count("BEGIN") == 1 and turn.count("COMMIT") == 1 and turn.count("SAVEPOINT") == 1
+    # BEGIN IMMEDIATE and COMMIT, one locked read of the session (with its replayed turn_id and counted rating), the
+    # condition's head, the turn history, the log entry, the new head, the completed turn's outcome, the new turn,
+    # the session
+    assert turn.count("BEGIN") == 1 and turn.count("COMMIT") == 1 and turn.count("SAVEPOINT") == 0
     assert turn.count("SELECT") == 3 and turn.count("INSERT") == 2 and turn.count("UPDATE") == 3
-    assert len(turn) == 12, turn
-    assert len(seen[:n_appraisal]) <= 11, seen[:n_appraisal]
+    assert len(turn) == 10, turn
+    assert len(seen[:n_appraisal]) <= 9, seen[:n_appraisal]
