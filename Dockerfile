@@ -11,12 +11,15 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
 RUN groupadd --system socialdm && useradd --system --gid socialdm --home-dir /app --shell /usr/sbin/nologin socialdm
 
 WORKDIR /app
+# The pinned versions of the lock (`make lock` regenerates it), then the project itself without resolving again.
+COPY requirements/server.txt ./requirements/server.txt
+RUN pip install -r requirements/server.txt
 COPY pyproject.toml README.md ./
 COPY dm_core ./dm_core
 COPY server ./server
 COPY migrations ./migrations
 COPY web ./web
-RUN pip install . && mkdir -p /data && chown socialdm:socialdm /data
+RUN pip install --no-deps . && mkdir -p /data && chown socialdm:socialdm /data
 
 USER socialdm
 VOLUME ["/data"]
