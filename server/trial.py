@@ -123,6 +123,11 @@ class TrialConfig(_Strict):
         names = [c.name for c in v]
         if len(set(names)) != len(names):
             raise ValueError(f"condition names must be unique: {names}")
+        for c in v:
+            if c.shaping in ("learned", "advice"):
+                raise ValueError(f"condition {c.name}: shaping {c.shaping!r} fits its potential across dialogues, and "
+                                 "the server does not yet keep that potential across sessions (it would be refitted "
+                                 "within each session and forgotten after it); use none, cumulative or naive")
         return v
 
     @model_validator(mode="after")

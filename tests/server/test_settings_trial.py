@@ -99,3 +99,12 @@ def test_crowd_settings_are_read(tmp_path):
     cfg, _ = load_trial(p)
     assert cfg.title == "Plan an evening" and cfg.crowd.id_params == ["workerId"]
     assert cfg.crowd.completion_url == "https://example.org/done?cc={code}"
+
+
+@pytest.mark.parametrize("shaping", ["learned", "advice"])
+def test_a_condition_with_a_learned_potential_is_refused_until_the_server_keeps_it_across_sessions(tmp_path, shaping):
+    p = tmp_path / "t.toml"
+    p.write_text(f'trial_id = "x"\nname = "x"\n[[conditions]]\nname = "b"\nshaping = "{shaping}"\n')
+    with pytest.raises(TrialConfigError) as e:
+        load_trial(p)
+    assert f"shaping {shaping!r}" in str(e.value) and "across sessions" in str(e.value)
