@@ -30,6 +30,8 @@ from urllib.parse import urlparse
 import httpx
 import numpy as np
 
+from dm_core.domain import load_domain
+
 LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 
 
@@ -104,17 +106,21 @@ class InProcess:
             self.cpu.append(time.thread_time() - t0)
 
 
-def participant(transport: OverHttp | InProcess, dialogues: int, seed: int, pause: float, deadline: float,
-                tally: Tally) -> int:
-    """One simulated participant doing up to ``dialogues`` dialogues; returns how many turns it took."""
-    from dm_core.domain import load_domain
+def participant(transport: OverHttp | InProcess, domain: object, dialogues: int, seed: int, pause: float,
+                deadline: float, tally: Tally) -> int:
+    """One simulated participant doing up to ``dialogues`` dialogues; returns how many turns it took.
+
+    With pauses, the participant arrives after a random wait of up to one and a half pauses, so that the clients'
+    first sessions are spread out as people's arrivals are, not all sent at once.
+    """
     from dm_core.nlg import UserNLG
     from dm_core.simulation import Goal, UserSimulator
 
     rng = np.random.default_rng([seed, 7])
     turns = 0
     with transport as c:
-        domain = load_domain(c.call("GET", "/api/v1/trial")[1]["domain"])
+        if pause:
+            time.sleep(pause * rng.uniform(0.0, 1.5))
         user = UserSimulator(domain, rng=rng.spawn(1)[0])
         words = UserNLG(domain, rng=rng.spawn(1)[0])
         for d in range(dialogues):
@@ -228,9 +234,14 @@ def main(argv: list[str] | None = None) -> dict:
     counts = [0] * args.clients
     service, service_cpu = (in_process(args.in_process) if args.in_process else None), []
 
+    def transport() -> OverHttp | InProcess:
+        return OverHttp(args.url) if service is None else InProcess(service, service_cpu)
+
+    with transport() as t:
+        domain = load_domain(t.call("GET", "/api/v1/trial")[1]["domain"])  # one for every client (read-only)
+
     def client(k: int) -> None:
-        transport = OverHttp(args.url) if service is None else InProcess(service, service_cpu)
-        counts[k] = participant(transport, per, k, args.pause, deadline, tally)
+        counts[k] = participant(transport(), domain, per, k, args.pause, deadline, tally)
 
     cpu0 = cpu_seconds(args.server_pid) if args.server_pid else None
     wall = run([threading.Thread(target=client, args=(k,)) for k in range(args.clients)])
