@@ -25,7 +25,7 @@ T = TypeVar("T")
 
 
 async def in_thread(request: Request, fn: Callable[..., T], *args: Any) -> T:
-    """Run a blocking service call (locks, SQL, waiting for the group commit) in the app's service threads.
+    """Run a blocking service call (locks, SQL, the commit) in the app's service threads.
 
     asyncio's executor hop costs ~45 µs less CPU a request than anyio's worker threads (run_in_threadpool).
     """
