@@ -79,15 +79,25 @@ class UserActInfo:
     affirm: bool
     negate: bool
     requests: tuple[str, ...]
+    asked_venue: str | None = None
 
 
 @functools.lru_cache(maxsize=4096)
 def read_user_act(text: str) -> UserActInfo:
     """Parse one user act hypothesis; ``negate(slot=w)`` is a negate plus an inform of w, ``deny(s=a,s=b)``
-    a deny of a and an inform of b, ``s!=v`` a deny of v."""
+    a deny of a and an inform of b, ``s!=v`` a deny of v.
+
+    ``confirm(name=X, s=v)`` ("is X Indian?") is a question about X: it asks for X's s and says nothing
+    about the user's goal.
+    """
     parsed = acts.parse(text)
     informs, denies, names, denied_names, requests = [], [], [], [], []
+    asked_venue = None
     for a in parsed:
+        if a.type == "confirm" and a.value_of("name"):
+            asked_venue = a.value_of("name")
+            requests += [s for s, _ in a.pairs() if s != "name"]
+            continue
         seen: set[str] = set()
         for s, v in a.pairs():
             denied = a.type == "deny" and s not in seen  # deny(s=a,s=b): "not a, b"
@@ -105,4 +115,4 @@ def read_user_act(text: str) -> UserActInfo:
     types = tuple(a.type for a in parsed)
     return UserActInfo(acts.format(parsed), types, tuple(dict.fromkeys(informs)), tuple(dict.fromkeys(denies)),
                        tuple(names), tuple(denied_names), "affirm" in types, "negate" in types,
-                       tuple(dict.fromkeys(requests)))
+                       tuple(dict.fromkeys(requests)), asked_venue)

@@ -4,15 +4,18 @@ Fields and defaults:
 
 - ``max_partitions`` (48): partitions kept after each update; the least probable are recombined.
 - ``max_histories`` (3): grounding histories kept per partition; the rest are merged into the best one.
-- ``inconsistency`` (0.02): M(u, p, a_m) for a user act that contradicts the partition or the last system act.
+- ``inconsistency`` (0.02): M(u, p, a_m) for a user act that contradicts the partition or the last system act;
+  an inform of slot=v that contradicts p gets ``inconsistency / n`` (n: the slot's values with dontcare), the
+  chance of slipping to exactly v, so that one clear inform of a rare value is believed (issue 11).
 - ``residual_weight`` (0.1): the N-best mass left unassigned (1 − Σ scores) is evidence for "some act not
   in the list"; spread over the many acts the recogniser could have meant, each gets a small share, so it
   enters as a ``null()`` hypothesis with this fraction of that mass. With 1.0 the residual outweighs any
   multi-slot inform whose goal has a small prior. Against the simulated user (150 dialogues, expert policy)
   1.0 gave 7.9 turns per dialogue on TownInfo at 15% error, 0.1 gave 6.8 with the same success.
 - ``dontcare_prior`` (0.1): prior mass of ``dontcare`` in every slot.
-- ``prior`` ("database"): per-slot value prior, from the database's value frequencies plus ``smoothing``
-  pseudo-counts ("database"), or the same for every value ("uniform").
+- ``prior`` ("uniform"): per-slot value prior, the same for every value ("uniform"), or from the database's
+  value frequencies plus ``smoothing`` pseudo-counts ("database"). Users' goals are not drawn from the venue
+  list (a food no venue serves is still a goal), so uniform is the default since issue 11.
 - ``smoothing`` (1.0): pseudo-count added to every value's count in the database prior.
 - ``act_types`` (None): path of a JSON act-type table P(type(u) | type(a_m)); None is the packaged one.
 - ``split_on_offer`` (False): an offer ``inform(name=X, ...)`` always splits on the values the act lists
@@ -36,7 +39,7 @@ class BeliefConfig:
     inconsistency: float = 0.02
     residual_weight: float = 0.1
     dontcare_prior: float = 0.1
-    prior: str = "database"
+    prior: str = "uniform"
     smoothing: float = 1.0
     act_types: str | None = None
     split_on_offer: bool = False

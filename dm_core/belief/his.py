@@ -19,7 +19,7 @@ from dm_core.belief.acts_info import NO_VENUE, SystemActInfo, UserActInfo, read_
 from dm_core.belief.config import BeliefConfig
 from dm_core.belief.partitions import OPEN, PartitionSet, SlotSpace
 from dm_core.belief.usermodel import ActTypeModel, consistency
-from dm_core.domain import Domain
+from dm_core.domain import DONTCARE, Domain
 
 NULL_ACT = "null()"
 _HARD_CAP = 4
@@ -165,12 +165,19 @@ class HISBelief:
     def _track_user(self, nbest: list[tuple[UserActInfo, float]], u_post: np.ndarray) -> None:
         types: dict[str, float] = {}
         asked: dict[str, float] = {}
+        venues: dict[str, float] = {}
         for (user, _), p in zip(nbest, u_post.tolist()):
             for t in set(user.types):
                 types[t] = types.get(t, 0.0) + p
             for slot in user.requests:
                 asked[slot] = asked.get(slot, 0.0) + p
+            if user.asked_venue is not None:
+                venues[user.asked_venue] = venues.get(user.asked_venue, 0.0) + p
         self.user_act_types = types
+        venue = max(venues, key=venues.__getitem__, default=None)
+        if venue is not None and venues[venue] > 0.5 and venue != self.offered and self.domain.db.by_name(venue):
+            self.offered = venue
+            self.informed = set()
         for slot, p in asked.items():
             prev = self.requested.get(slot, 0.0)
             self.requested[slot] = min(1.0, prev + (1.0 - prev) * p)
@@ -195,12 +202,14 @@ class HISBelief:
             self._uact = np.concatenate([self._uact, self._uact[idx]])
 
     def _split_on_venue(self, name: str) -> None:
+        """Split on the venue's values and on dontcare, the two values of a slot that the venue meets."""
         venue = self.domain.db.by_name(name)
         if venue is None:
             return
         for slot in self.space.slots:
             if slot in venue:
                 self._split(slot, venue[slot])
+                self._split(slot, DONTCARE)
 
     def _finish(self, part: np.ndarray, hist: np.ndarray, mass: np.ndarray, uact: np.ndarray) -> None:
         """Merge, cap and recombine the hypotheses (part, hist, mass, uact) and keep them, best first."""

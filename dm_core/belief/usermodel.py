@@ -48,7 +48,11 @@ class ActTypeModel:
 
 def consistency(user: UserActInfo, system: SystemActInfo, parts: PartitionSet, domain: Domain,
                 eps: float, cache: dict) -> np.ndarray:
-    """M(u, p, a_m) for every partition: 1 where u agrees with p and the last system act, eps per disagreement."""
+    """M(u, p, a_m) for every partition: 1 where u agrees with p and the last system act, eps per disagreement.
+
+    An inform of slot=v that p contradicts is a slip to one of the slot's n values, so it gets eps / n: the
+    likelihood of naming exactly v by mistake, not of making some mistake.
+    """
     sp = parts.space
     m = np.ones(len(parts))
 
@@ -69,7 +73,7 @@ def consistency(user: UserActInfo, system: SystemActInfo, parts: PartitionSet, d
     for slot, value in user.informs:
         h = has(slot, value)
         if h is not None:
-            m *= np.where(h, 1.0, eps)
+            m *= np.where(h, 1.0, eps / len(sp.values[sp.slot_index[slot]]))
     for slot, value in user.denies:
         h = has(slot, value)
         if h is not None:

@@ -117,7 +117,7 @@ def build_lexicon(domain: Domain) -> Lexicon:
         if set(values) == {"yes", "no"}:
             yesno.add(slot)
         for v in values:
-            if v in _LITERAL_BLOCK:
+            if v in _LITERAL_BLOCK or slot in numeric:
                 continue
             lex.add(v, Tag("val", slot, v))
             if v.startswith("the ") and len(v.split()) > 1:
@@ -153,12 +153,13 @@ def build_lexicon(domain: Domain) -> Lexicon:
         for p in phrases:
             lex.add(p, Tag("req", slot))
     for venue in domain.db.venues:
-        name = tokens(str(venue.get("name", "")))
+        full = str(venue.get("name", ""))
+        name = tokens(full)
         if len(name) >= 2 and name not in lex.phrases:
-            lex.add(name, Tag("name", value=" ".join(name)))
-            lex.add(name[:-1] + (name[-1] + "s",), Tag("name", value=" ".join(name)))
+            lex.add(name, Tag("name", value=full))
+            lex.add(name[:-1] + (name[-1] + "s",), Tag("name", value=full))
             if name[0] == "the" and len(name) >= 3:
-                lex.add(name[1:], Tag("name", value=" ".join(name)))
+                lex.add(name[1:], Tag("name", value=full))
     for key, tags in lex.phrases.items():
         if len(key) == 1 and len(key[0]) >= 5 and key[0].isalpha() and key[0] not in FUZZY_STOP:
             content = tuple(t for t in tags if t.kind in ("val", "req", "cmp"))

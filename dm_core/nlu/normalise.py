@@ -27,6 +27,7 @@ _CLAUSE_BREAK = re.compile(r"[,.;:!?]+")
 _NON_WORD = re.compile(r"[^a-z0-9' ]+")
 _CONTRACTION = re.compile(r"\b([a-z]+)'(s|m|re|ve|d|ll|t)\b")
 _AFFIRM_NOISE = re.compile(r"\b(uh huh|mm hmm|mhm)\b")
+_GLUED_DIGITS = re.compile(r"(?<=[a-z(\[{<=_*#@$%^+|\\])\d+")
 _NEG = {"can't": "can not", "won't": "will not", "shan't": "shall not"}
 
 
@@ -40,8 +41,12 @@ def _expand(match: re.Match) -> str:
 
 
 def clauses(text: str) -> list[list[str]]:
-    """Split ``text`` into clauses (at punctuation) of normalised tokens; empty clauses dropped."""
+    """Split ``text`` into clauses (at punctuation) of normalised tokens; empty clauses dropped.
+
+    Digits glued to a word or a bracket ("alert(1)", "room101") are part of that word, never a number.
+    """
     text = text.lower().replace("\u2019", "'").replace("&", " and ")
+    text = _GLUED_DIGITS.sub("", text)
     text = _AFFIRM_NOISE.sub(lambda m: m.group(0).replace(" ", ""), text)
     for k, v in _NEG.items():
         text = text.replace(k, v)

@@ -10,6 +10,7 @@ word next to "any", "don't mind", ...), part of a ``negate`` ("no, Indian") or o
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -132,17 +133,31 @@ class Parser:
 
     @staticmethod
     def _readings(segmented: list[list[list[tuple[Span, float]]]]) -> list[tuple[list[list[Span]], float]]:
-        """Every combination of the alternative readings (capped), with its weight."""
+        """Every combination of the alternative readings (capped), with its weight.
+
+        A word with alternatives is read the same way wherever it recurs, and its confidence counts once:
+        a misspelling repeated twenty times is no less certain than said once.
+        """
         flat = [(ci, opts) for ci, clause in enumerate(segmented) for opts in clause]
-        combos = itertools.islice(itertools.product(*(opts for _, opts in flat)), MAX_READINGS)
+        groups: dict[tuple[str, ...], int] = {}
+        group_of = []
+        for _, opts in flat:
+            uncertain = len(opts) > 1 or opts[0][1] < 1.0
+            group_of.append(groups.setdefault(opts[0][0].words, len(groups)) if uncertain else -1)
+        sizes = [0] * len(groups)
+        for (_, opts), g in zip(flat, group_of):
+            if g >= 0:
+                sizes[g] = len(opts)
         out = []
-        for combo in combos:
+        for choice in itertools.islice(itertools.product(*(range(n) for n in sizes)), MAX_READINGS):
             spans: list[list[Span]] = [[] for _ in segmented]
-            weight = 1.0
-            for (ci, _), (span, conf) in zip(flat, combo):
+            weights = [1.0] * len(groups)
+            for (ci, opts), g in zip(flat, group_of):
+                span, conf = opts[choice[g]] if g >= 0 else opts[0]
                 spans[ci].append(span)
-                weight *= conf
-            out.append((spans, weight))
+                if g >= 0:
+                    weights[g] = conf
+            out.append((spans, math.prod(weights)))
         return out
 
     # interpretation -------------------------------------------------------------------------------
@@ -192,6 +207,9 @@ class Parser:
                         confirm.append(pair)
                     else:
                         inform.append(pair)
+                if confirm_mode:
+                    confirm.extend(("name", t.value) for t in span.of("name")
+                                   if t.value == act_strings.make_value_safe(t.value))
                 reqs = span.of("req")
                 if reqs:
                     request.extend(t.slot for t in reqs)

@@ -315,3 +315,18 @@ def test_hypotheses_follow_every_change_and_callers_cannot_alter_them(towninfo, 
         fresh = HISBelief.from_dict(towninfo, b.to_dict())
         assert b.hypotheses() == fresh.hypotheses()
         assert b.partitions() == fresh.partitions()
+
+
+def test_a_confirm_question_about_a_venue_leaves_the_goal_and_asks_about_the_venue(camrest):
+    b = HISBelief(camrest)
+    turn(b, "request(food)", [("inform(food=european)", 1.0)])
+    turn(b, "inform(name=galleria,food=european)", [("request(phone)", 1.0)])
+    before = b.probability({"food": "european"})
+    assert camrest.db.by_name("meghna")["food"] == "indian"
+    turn(b, "inform(name=galleria,phone=01223 362054)", [("confirm(name=meghna,food=indian)", 1.0)])
+    assert b.probability({"food": "european"}) == pytest.approx(before, abs=1e-6)
+    assert b.hypotheses(1)[0].goal["food"] == "european"
+    assert b.offered == "meghna" and "meghna" not in b.offered_history
+    assert b.requested.get("food") == pytest.approx(1.0)
+    assert BeliefConfig.from_dict(b.to_dict()["config"]) == b.config
+    assert HISBelief.from_dict(camrest, b.to_dict()).offered == "meghna"

@@ -103,7 +103,7 @@ def test_slot_word_without_a_question_is_not_a_request(p):
     ("is it in the centre?", "confirm(area=central)"),
     ("does it serve beer?", "confirm(drinks=beer)"),
     ("is it a chinese restaurant", "confirm(type=restaurant,food=chinese)"),
-    ("is kings shilling near the castle", "confirm(near=castle)"),
+    ("is kings shilling near the castle", "confirm(name=kings shilling,near=castle)"),
 ])
 def test_confirm_questions(p, text, acts):
     assert top(p, text) == canonical(acts)
