@@ -21,7 +21,8 @@ def test_labelled_sets_are_big_enough_and_canonical(towninfo, camrest):
         assert len(records) >= n
         for r in records:
             for (_, slot, value) in items(r["acts"]):
-                assert value is None or domain.is_value(slot, value), r
+                known = domain.db.by_name(value) is not None if slot == "name" else domain.is_value(slot, value)
+                assert value is None or known, r
 
 
 @pytest.mark.parametrize("name, fixture", [("towninfo", "towninfo"), ("towninfo_heldout", "towninfo")])
