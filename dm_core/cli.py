@@ -1,4 +1,4 @@
-"""The dialogue-manager subcommands of ``socialdm`` (parse, chat, simulate, train, experiment).
+"""The dialogue-manager subcommands of ``socialdm`` (parse, chat, track, simulate, train, experiment).
 
 Each handler lives next to what it runs and is imported only when its command is used.
 """
@@ -32,6 +32,18 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--verbose", action="store_true", help="show partitions and the summary action each turn")
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(func=_lazy("dm_core.chat:run_chat"))
+
+    p = sub.add_parser("track", help="replay DSTC2-format calls through the NLU and belief and score them")
+    p.add_argument("data", help="folder of calls with one .flist file (DSTC2's layout)")
+    p.add_argument("--flist", help="the list of calls (default: the .flist file in the folder)")
+    p.add_argument("--domain", default="camrestaurants")
+    p.add_argument("--source", default="asr", choices=("asr", "transcription", "slu"),
+                   help="the user's words: live ASR N-best, transcription, or the call's own SLU N-best")
+    p.add_argument("--config", help="a JSON file of belief settings (default: BeliefConfig())")
+    p.add_argument("--limit", type=int, help="only the first N calls")
+    p.add_argument("--folds", type=int, default=1, help="also report the scores of call i in fold i mod N")
+    p.add_argument("--output", help="write the challenge's tracker-output JSON here")
+    p.set_defaults(func=_lazy("dm_core.tracking.cli:run_track"))
 
     p = sub.add_parser("simulate", help="run test dialogues against the simulated user")
     p.add_argument("--domain", default="towninfo")

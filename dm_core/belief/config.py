@@ -12,6 +12,9 @@ Fields and defaults:
   enters as a ``null()`` hypothesis with this fraction of that mass. With 1.0 the residual outweighs any
   multi-slot inform whose goal has a small prior. Against the simulated user (150 dialogues, expert policy)
   1.0 gave 7.9 turns per dialogue on TownInfo at 15% error, 0.1 gave 6.8 with the same success.
+- ``goal_change`` (0.1): probability that a user who informs a slot has just changed its value: the slot is
+  redrawn from its prior (the rest of the goal kept) before the user act is explained. Without it two
+  confident, contradicting informs cancel out ("actually make it italian" after chinese split the belief).
 - ``dontcare_prior`` (0.1): prior mass of ``dontcare`` in every slot.
 - ``prior`` ("uniform"): per-slot value prior, the same for every value ("uniform"), or from the database's
   value frequencies plus ``smoothing`` pseudo-counts ("database"). Users' goals are not drawn from the venue
@@ -38,6 +41,7 @@ class BeliefConfig:
     max_histories: int = 3
     inconsistency: float = 0.02
     residual_weight: float = 0.1
+    goal_change: float = 0.1
     dontcare_prior: float = 0.1
     prior: str = "uniform"
     smoothing: float = 1.0
@@ -53,6 +57,8 @@ class BeliefConfig:
             raise ValueError("inconsistency must be in (0, 1]")
         if not 0.0 <= self.residual_weight <= 1.0:
             raise ValueError("residual_weight must be in [0, 1]")
+        if not 0.0 <= self.goal_change < 1.0:
+            raise ValueError("goal_change must be in [0, 1)")
         if not 0.0 < self.dontcare_prior < 1.0:
             raise ValueError("dontcare_prior must be in (0, 1)")
         if self.prior not in ("database", "uniform"):

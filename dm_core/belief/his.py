@@ -70,6 +70,7 @@ class HISBelief:
         self.turn = 0
         self.last_system_act = ""
         self.user_act_types: dict[str, float] = {}
+        self.turn_requests: dict[str, float] = {}
         self._sys: SystemActInfo = read_system_act("")
         self._fresh = False
         self._described: list[tuple[float, dict, dict, str, dict]] = []
@@ -126,6 +127,8 @@ class HISBelief:
             m = consistency(user, sys_info, self.parts, self.domain, self.config.inconsistency, cache)
             lik[:, j] = score * self.act_model.prob(sys_info, user) * m
         joint = self._mass[:, None] * lik[self._part]
+        if self.config.goal_change > 0.0:
+            joint *= self._changed_goal(nbest)[self._part]
         total = float(joint.sum())
         if not np.isfinite(total) or total <= 0.0:
             raise ValueError("the user N-best gives no evidence (all scores zero)")
@@ -141,6 +144,29 @@ class HISBelief:
         self._track_user(nbest, u_post)
         self.turn += 1
         self._fresh = False
+
+    def _changed_goal(self, nbest: list[tuple[UserActInfo, float]]) -> np.ndarray:
+        """Per partition and user act u, b_u(p) / b(p): with probability ``goal_change`` the user has redrawn
+        each slot u informs from its prior (the rest of the goal kept) before saying u."""
+        tau = self.config.goal_change
+        pm = self.partition_masses()
+        out = np.ones((len(self.parts), len(nbest)))
+        slot_ops: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        for j, (user, _) in enumerate(nbest):
+            slots = {self.space.slot_index[s] for s, _ in user.informs if s in self.space.slot_index}
+            if not slots:
+                continue
+            b = pm.copy()
+            for s in sorted(slots):
+                if s not in slot_ops:
+                    slot_ops[s] = (self.parts.groups_without(s), self.parts.slot_prior(s))
+                group, prior = slot_ops[s]
+                g_mass = np.bincount(group, weights=b)
+                g_prior = np.bincount(group, weights=prior)
+                share = np.divide(prior, g_prior[group], out=np.zeros_like(prior), where=g_prior[group] > 0)
+                b = (1.0 - tau) * b + tau * g_mass[group] * share
+            out[:, j] = np.divide(b, pm, out=np.ones_like(b), where=pm > 0)
+        return out
 
     def _read_nbest(self, user_nbest: Sequence[tuple[str, float]]) -> list[tuple[UserActInfo, float]]:
         merged: dict[str, tuple[UserActInfo, float]] = {}
@@ -174,6 +200,7 @@ class HISBelief:
             if user.asked_venue is not None:
                 venues[user.asked_venue] = venues.get(user.asked_venue, 0.0) + p
         self.user_act_types = types
+        self.turn_requests = asked
         venue = max(venues, key=venues.__getitem__, default=None)
         if venue is not None and venues[venue] > 0.5 and venue != self.offered and self.domain.db.by_name(venue):
             self.offered = venue
@@ -327,7 +354,8 @@ class HISBelief:
             "requested": dict(self.requested), "offered": self.offered,
             "offered_history": list(self.offered_history), "informed": sorted(self.informed),
             "turn": self.turn, "last_system_act": self.last_system_act,
-            "user_act_types": dict(self.user_act_types), "fresh": self._fresh,
+            "user_act_types": dict(self.user_act_types), "turn_requests": dict(self.turn_requests),
+            "fresh": self._fresh,
         }
 
     @classmethod
@@ -355,6 +383,7 @@ class HISBelief:
         b.turn = int(d.get("turn", 0))
         b.last_system_act = str(d.get("last_system_act", ""))
         b.user_act_types = {str(k): float(v) for k, v in d.get("user_act_types", {}).items()}
+        b.turn_requests = {str(k): float(v) for k, v in d.get("turn_requests", {}).items()}
         b._sys = read_system_act(b.last_system_act)
         b._fresh = bool(d.get("fresh", False))
         return b

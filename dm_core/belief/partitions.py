@@ -129,6 +129,17 @@ class PartitionSet:
         f = self.fixed[rows, s]
         return np.where(f >= 0, pri[np.maximum(f, 0)], (~self.excl[rows, cols]) @ pri)
 
+    def slot_prior(self, s: int) -> np.ndarray:
+        """Prior mass of each partition's value set on slot s."""
+        return self._slot_mass(s, np.arange(len(self)))
+
+    def groups_without(self, s: int) -> np.ndarray:
+        """Group index of every partition: partitions in one group differ only in slot s."""
+        cols = self.space.columns(s)
+        others = np.concatenate([np.delete(self.fixed, s, axis=1).astype(np.int64),
+                                 np.delete(self.excl, np.arange(cols.start, cols.stop), axis=1)], axis=1)
+        return np.unique(others, axis=0, return_inverse=True)[1].ravel()
+
     def allowed_types(self, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
         """Boolean (rows x types+dontcare): the entity types each partition still allows."""
         e = self.space.entity

@@ -54,6 +54,21 @@ def _m(goal, user, system, eps, sizes, db):
     return m
 
 
+def _changed(belief, informed, slots, values, b, tau):
+    """The belief with each informed slot redrawn from its prior with probability tau, the rest kept."""
+    for slot in slots:
+        if slot not in informed:
+            continue
+        i = slots.index(slot)
+        rest = {}
+        for k, p in belief.items():
+            key = k[:i] + k[i + 1:]
+            rest[key] = rest.get(key, 0.0) + p
+        belief = {k: (1 - tau) * p + tau * b.space.prior[b.space.offsets[i] + values[slot].index(k[i])]
+                  * rest[k[:i] + k[i + 1:]] for k, p in belief.items()}
+    return belief
+
+
 @pytest.mark.parametrize("prior", ["uniform", "database"])
 def test_posterior_equals_enumeration_of_joint_goals(tiny, prior):
     cfg = BeliefConfig(max_partitions=1000, prior=prior)
@@ -74,11 +89,12 @@ def test_posterior_equals_enumeration_of_joint_goals(tiny, prior):
         system = read_system_act(system_act)
         scored = [(read_user_act(a), c) for a, c in nbest]
         scored.append((read_user_act("null()"), (1.0 - sum(c for _, c in nbest)) * cfg.residual_weight))
-        new = {}
-        for g in goals:
-            lik = sum(c * b.act_model.prob(system, u) * _m(g, u, system, cfg.inconsistency, sizes, tiny.db)
-                      for u, c in scored)
-            new[tuple(g.values())] = belief[tuple(g.values())] * lik
+        new = {tuple(g.values()): 0.0 for g in goals}
+        for u, c in scored:
+            before = _changed(belief, {s for s, _ in u.informs}, slots, values, b, cfg.goal_change)
+            for g in goals:
+                lik = c * b.act_model.prob(system, u) * _m(g, u, system, cfg.inconsistency, sizes, tiny.db)
+                new[tuple(g.values())] += before[tuple(g.values())] * lik
         total = sum(new.values())
         belief = {k: v / total for k, v in new.items()}
         for g in goals:

@@ -40,3 +40,13 @@ def test_a_confident_inform_is_the_top_hypothesis(domain_name, slot, value, conf
     b = _after_one_inform(domain_name, slot, value, confidence)
     assert b.hypotheses(1)[0].goal.get(slot) == value
 
+
+
+@pytest.mark.parametrize("domain_name,offer", [("towninfo", "inform(name=the little wok,type=restaurant,food=chinese)"),
+                                                ("camrestaurants", "inform(name=golden house,food=chinese)")])
+def test_a_change_of_mind_after_an_offer_moves_the_belief(domain_name, offer):
+    b = HISBelief(load_domain(domain_name))
+    b.update("request(food)", [("inform(food=chinese)", 1.0)])
+    b.update(offer, [("inform(food=italian)", 1.0)])
+    assert b.probability({"food": "italian"}) >= 0.8
+    assert b.hypotheses(1)[0].goal["food"] == "italian"
