@@ -39,10 +39,14 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--domain", default="camrestaurants")
     p.add_argument("--source", default="asr", choices=("asr", "transcription", "slu"),
                    help="the user's words: live ASR N-best, transcription, or the call's own SLU N-best")
-    p.add_argument("--config", help="a JSON file of belief settings (default: BeliefConfig())")
+    p.add_argument("--config", help="a fitted parameter file (--fit writes one; default: BeliefConfig())")
     p.add_argument("--limit", type=int, help="only the first N calls")
     p.add_argument("--folds", type=int, default=1, help="also report the scores of call i in fold i mod N")
     p.add_argument("--output", help="write the challenge's tracker-output JSON here")
+    p.add_argument("--fit", metavar="OUT", help="cross-validate the fit over --folds folds of calls, then fit "
+                                                "on all of them and write the parameters to OUT")
+    p.add_argument("--sample", type=int, default=120, help="calls per fit on which the settings are searched")
+    p.add_argument("--seed", type=int, default=0)
     p.set_defaults(func=_lazy("dm_core.tracking.cli:run_track"))
 
     p = sub.add_parser("simulate", help="run test dialogues against the simulated user")

@@ -21,7 +21,8 @@ _VALUED = ("inform", "deny", "confirm")
 
 @dataclass(frozen=True)
 class Turn:
-    """One exchange: the system act the user answered, what the user said, and the turn's labels."""
+    """One exchange: the system act the user answered, what the user said, and the turn's labels
+    (``user_label``: the labelled user act)."""
 
     system_act: str
     asr: tuple[tuple[str, float], ...]
@@ -29,6 +30,7 @@ class Turn:
     transcription: str
     goal: dict[str, str] = field(default_factory=dict)
     requested: tuple[str, ...] = ()
+    user_label: str = "null()"
 
 
 @dataclass(frozen=True)
@@ -104,8 +106,9 @@ def read_call(folder: Path) -> Call:
         asr = tuple((h["asr-hyp"], math.exp(float(h["score"]))) for h in live.get("asr-hyps", []))
         slu = tuple((user_act(h["slu-hyp"], _asked(acts)), float(h["score"])) for h in live.get("slu-hyps", []))
         goal = {s: _value(v) for s, v in lab.get("goal-labels", {}).items() if s in GOAL_SLOTS}
+        semantics = lab.get("semantics", {}).get("json", [])
         turns.append(Turn(system_act(acts), asr, slu, str(lab.get("transcription", "")), goal,
-                          tuple(lab.get("requested-slots", ()))))
+                          tuple(lab.get("requested-slots", ())), user_act(semantics, _asked(acts))))
     return Call(str(log.get("session-id", folder.name)), tuple(turns))
 
 

@@ -18,7 +18,8 @@ def _turn(i, sys_acts, asr, slu, transcription, goal, requested=()):
            "input": {"live": {"asr-hyps": [{"asr-hyp": t, "score": math.log(p)} for t, p in asr],
                               "slu-hyps": [{"slu-hyp": h, "score": p} for h, p in slu]}}}
     label = {"turn-index": i, "transcription": transcription, "goal-labels": goal,
-             "requested-slots": list(requested), "method-label": "byconstraints"}
+             "requested-slots": list(requested), "method-label": "byconstraints",
+             "semantics": {"json": slu[0][0] if slu else []}}
     return log, label
 
 
@@ -125,3 +126,30 @@ def test_the_command_prints_scores_and_writes_tracker_output(calls_dir, tmp_path
     turns = written["sessions"][0]["turns"]
     assert len(turns) == 3 and turns[1]["goal-labels"]["area"]["north"] > 0.5
     assert turns[1]["goal-labels-joint"][0]["slots"] == {"pricerange": "cheap", "area": "north"}
+
+
+def test_the_act_type_table_counts_the_labelled_user_acts(calls_dir):
+    from dm_core.tracking.fit import act_type_table
+
+    calls = read_calls(calls_dir)
+    table = act_type_table(calls)["table"]
+    # both requests are answered by an inform: (2 + 1) / (2 + 14 user act types)
+    assert table["request"]["inform"] == pytest.approx(3 / 16, abs=1e-5)
+    assert table["hello"]["hello"] > table["hello"]["bye"]
+
+
+def test_cross_validation_writes_parameters_the_command_reads(calls_dir, tmp_path, camrest, capsys):
+    from dm_core.tracking.fit import load_fitted
+
+    out = tmp_path / "fitted.json"
+    args = Namespace(data=str(calls_dir), flist=None, domain="camrestaurants", source="asr", config=None,
+                     limit=None, folds=2, output=None, fit=str(out), sample=2, seed=0)
+    assert run_track(args) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert [f["calls"] for f in report["folds"]] == [1, 1]
+    config, power = load_fitted(out)
+    assert config.act_types and (tmp_path / "fitted_act_types.json").exists() and power > 0
+    args = Namespace(data=str(calls_dir), flist=None, domain="camrestaurants", source="asr", config=str(out),
+                     limit=None, folds=1, output=None)
+    assert run_track(args) == 0
+    assert json.loads(capsys.readouterr().out)["all"]["joint/1"]["n"] == 5
