@@ -15,6 +15,9 @@ Fields and defaults:
 - ``goal_change`` (0.1): probability that a user who informs a slot has just changed its value: the slot is
   redrawn from its prior (the rest of the goal kept) before the user act is explained. Without it two
   confident, contradicting informs cancel out ("actually make it italian" after chinese split the belief).
+- ``value_prior_correction`` (0.0): alpha in [0, 1]; an N-best entry informing slots S is weighted by
+  (prod of n_s over S)^alpha, its confidence divided by the recogniser's own (uniform) value prior, so that
+  a confident inform is not outweighed by a null hypothesis through the value prior counted twice.
 - ``dontcare_prior`` (0.1): prior mass of ``dontcare`` in every slot.
 - ``prior`` ("uniform"): per-slot value prior, the same for every value ("uniform"), or from the database's
   value frequencies plus ``smoothing`` pseudo-counts ("database"). Users' goals are not drawn from the venue
@@ -42,6 +45,7 @@ class BeliefConfig:
     inconsistency: float = 0.02
     residual_weight: float = 0.1
     goal_change: float = 0.1
+    value_prior_correction: float = 0.0
     dontcare_prior: float = 0.1
     prior: str = "uniform"
     smoothing: float = 1.0
@@ -57,6 +61,8 @@ class BeliefConfig:
             raise ValueError("inconsistency must be in (0, 1]")
         if not 0.0 <= self.residual_weight <= 1.0:
             raise ValueError("residual_weight must be in [0, 1]")
+        if not 0.0 <= self.value_prior_correction <= 1.0:
+            raise ValueError("value_prior_correction must be in [0, 1]")
         if not 0.0 <= self.goal_change < 1.0:
             raise ValueError("goal_change must be in [0, 1)")
         if not 0.0 < self.dontcare_prior < 1.0:

@@ -125,10 +125,11 @@ class HISBelief:
         cache: dict = {}
         for j, (user, score) in enumerate(nbest):
             m = consistency(user, sys_info, self.parts, self.domain, self.config.inconsistency, cache)
-            lik[:, j] = score * self.act_model.prob(sys_info, user) * m
+            lik[:, j] = score * self.act_model.prob(sys_info, user) * m * self._scale(user)
         joint = self._mass[:, None] * lik[self._part]
-        if self.config.goal_change > 0.0:
-            joint *= self._changed_goal(nbest)[self._part]
+        tau = self.act_model.goal_change(sys_info, self.config.goal_change)
+        if tau > 0.0:
+            joint *= self._changed_goal(nbest, tau)[self._part]
         total = float(joint.sum())
         if not np.isfinite(total) or total <= 0.0:
             raise ValueError("the user N-best gives no evidence (all scores zero)")
@@ -145,10 +146,22 @@ class HISBelief:
         self.turn += 1
         self._fresh = False
 
-    def _changed_goal(self, nbest: list[tuple[UserActInfo, float]]) -> np.ndarray:
-        """Per partition and user act u, b_u(p) / b(p): with probability ``goal_change`` the user has redrawn
-        each slot u informs from its prior (the rest of the goal kept) before saying u."""
-        tau = self.config.goal_change
+    def _scale(self, user: UserActInfo) -> float:
+        """conf(u) / q(u)^alpha: the recogniser's confidence is a posterior under its own prior over values,
+        taken here as uniform (q = 1/n per informed slot), so the value prior is not counted twice."""
+        alpha = self.config.value_prior_correction
+        if alpha == 0.0:
+            return 1.0
+        n = 1.0
+        for slot, _ in user.informs:
+            s = self.space.slot_index.get(slot)
+            if s is not None:
+                n *= len(self.space.values[s])
+        return n ** alpha
+
+    def _changed_goal(self, nbest: list[tuple[UserActInfo, float]], tau: float) -> np.ndarray:
+        """Per partition and user act u, b_u(p) / b(p): with probability tau the user has redrawn each slot
+        u informs from its prior (the rest of the goal kept) before saying u."""
         pm = self.partition_masses()
         out = np.ones((len(self.parts), len(nbest)))
         slot_ops: dict[int, tuple[np.ndarray, np.ndarray]] = {}

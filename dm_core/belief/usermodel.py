@@ -17,6 +17,12 @@ DEFAULT_TABLE = Path(__file__).resolve().parent / "data" / "act_types.json"
 
 
 @functools.lru_cache(maxsize=32)
+def _read_goal_change(path: str, mtime_ns: int) -> dict[str, float]:
+    """The optional ``goal_change`` row of a table file: per system act type, P(the user changed the slot)."""
+    return {k: float(v) for k, v in json.loads(Path(path).read_text()).get("goal_change", {}).items()}
+
+
+@functools.lru_cache(maxsize=32)
 def _read_table(path: str, mtime_ns: int) -> dict[str, dict[str, float]]:
     """The normalised rows of an act-type table file, read once per version of the file (shared, read-only)."""
     raw = json.loads(Path(path).read_text())
@@ -30,12 +36,21 @@ def _read_table(path: str, mtime_ns: int) -> dict[str, dict[str, float]]:
 
 
 class ActTypeModel:
-    """P(type(u) | type(a_m)) from a JSON table (rows: system act types; missing entries get the floor)."""
+    """P(type(u) | type(a_m)) from a JSON table (rows: system act types; missing entries get the floor),
+    and optionally the goal-change probability per system act type."""
 
     def __init__(self, path: str | Path | None = None) -> None:
         f = Path(path or DEFAULT_TABLE).resolve()
-        self.rows: dict[str, dict[str, float]] = _read_table(str(f), f.stat().st_mtime_ns)
+        mtime = f.stat().st_mtime_ns
+        self.rows: dict[str, dict[str, float]] = _read_table(str(f), mtime)
+        self.changes: dict[str, float] = _read_goal_change(str(f), mtime)
         self.uniform = {t: 1.0 / len(USER_ACT_TYPES) for t in USER_ACT_TYPES}
+
+    def goal_change(self, system: SystemActInfo, default: float) -> float:
+        """P(a user informing a slot has just changed it) after this system act: the table's ``goal_change``
+        entry for the act's types (mean), ``default`` where it has none."""
+        keys = system.type_keys or ("start",)
+        return sum(self.changes.get(k, default) for k in keys) / len(keys)
 
     def prob(self, system: SystemActInfo, user: UserActInfo) -> float:
         """Mean over the user's acts of their type probability, averaged over the system act's types."""

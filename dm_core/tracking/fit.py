@@ -1,10 +1,11 @@
 """Fit the belief's terms on DSTC2-format calls, with cross-validation over calls.
 
 What is fitted on the training calls of a fold:
-- the act-type table P(type(u) | type(a_m)), counted from the labelled user acts (add-one smoothed);
+- the act-type table P(type(u) | type(a_m)), counted from the labelled user acts (add-one smoothed), and
+  the goal-change probability per system act type, counted from the goal labels;
 - by coordinate search on the joint goal accuracy (schedule 2) of a seeded sample of those calls, the
-  inconsistency ε, the residual weight, the goal-change probability and the power that calibrates the
-  ASR scores, starting from the defaults, a few values each.
+  inconsistency ε, the residual weight, the value-prior correction of the N-best scores and the power
+  that calibrates the ASR scores, starting from the defaults, a few values each.
 Held-out figures come from the fold's own calls only, which nothing was fitted on.
 """
 
@@ -30,8 +31,8 @@ from dm_core.tracking.tracker import TurnOutput, describe
 GRID: dict[str, tuple[float, ...]] = {
     "inconsistency": (0.005, 0.02, 0.05, 0.15),
     "residual_weight": (0.02, 0.1, 0.3, 1.0),
-    "goal_change": (0.02, 0.1, 0.2, 0.4),
     "asr_power": (0.5, 1.0, 1.5),
+    "value_prior_correction": (0.0, 0.5, 1.0),
 }
 
 
@@ -96,8 +97,27 @@ def act_type_table(calls: Sequence[Call]) -> dict[str, Any]:
     table = {k: {t: round((row.get(t, 0.0) + 1.0) / (sum(row.values()) + len(USER_ACT_TYPES)), 5)
                  for t in USER_ACT_TYPES} for k, row in sorted(counts.items())}
     return {"description": "P(type of the user act | type of the last system act), counted from the labelled "
-                           "user acts of DSTC2 training calls (add-one smoothed) by dm_core.tracking.fit.",
-            "floor": 0.005, "table": table}
+                           "user acts of DSTC2 training calls (add-one smoothed) by dm_core.tracking.fit; "
+                           "goal_change: P(the labelled value changes | the user informs a slot that had one), "
+                           "per system act type, smoothed towards 0.1 with 10 pseudo-counts.",
+            "floor": 0.005, "table": table, "goal_change": goal_changes(calls)}
+
+
+def goal_changes(calls: Sequence[Call], prior: float = 0.1, weight: float = 10.0) -> dict[str, float]:
+    """Per system act type: of the turns where the labelled user act informs a slot whose label was already
+    set, the share where the label changed."""
+    seen: dict[str, list[float]] = {}
+    for call in calls:
+        prev: dict[str, str] = {}
+        for turn in call.turns:
+            informed = {s for s, _ in read_user_act(turn.user_label).informs}
+            for slot in informed & set(prev) & set(turn.goal):
+                for key in read_system_act(turn.system_act).type_keys:
+                    row = seen.setdefault(key, [0.0, 0.0])
+                    row[0] += float(turn.goal[slot] != prev[slot])
+                    row[1] += 1.0
+            prev = dict(turn.goal)
+    return {k: round((c + prior * weight) / (n + weight), 4) for k, (c, n) in sorted(seen.items())}
 
 
 def search(parsed: Sequence[Parsed], domain: Domain, base: dict[str, Any], passes: int = 2) -> tuple[dict, float]:
@@ -129,7 +149,7 @@ def fit(parsed: Sequence[Parsed], domain: Domain, table_path: Path, sample: int,
     """Fit on these calls: write the act-type table to ``table_path``, search the rest on a sample."""
     table_path.write_text(json.dumps(act_type_table([p.call for p in parsed]), indent=1))
     base = {"inconsistency": 0.02, "residual_weight": 0.1, "goal_change": 0.1, "asr_power": 1.0,
-            "act_types": str(table_path)}
+            "value_prior_correction": 0.0, "act_types": str(table_path)}
     pick = rng.choice(len(parsed), size=min(sample, len(parsed)), replace=False)
     best, _ = search([parsed[i] for i in sorted(pick.tolist())], domain, base)
     return best

@@ -2,6 +2,7 @@
 
 import itertools
 import json
+import math
 
 import pytest
 
@@ -69,9 +70,9 @@ def _changed(belief, informed, slots, values, b, tau):
     return belief
 
 
-@pytest.mark.parametrize("prior", ["uniform", "database"])
-def test_posterior_equals_enumeration_of_joint_goals(tiny, prior):
-    cfg = BeliefConfig(max_partitions=1000, prior=prior)
+@pytest.mark.parametrize("prior,alpha", [("uniform", 0.0), ("database", 0.0), ("uniform", 1.0)])
+def test_posterior_equals_enumeration_of_joint_goals(tiny, prior, alpha):
+    cfg = BeliefConfig(max_partitions=1000, prior=prior, value_prior_correction=alpha)
     b = HISBelief(tiny, cfg)
     slots = list(tiny.informable)
     values = {s: list(tiny.values(s)) + [DONTCARE] for s in slots}
@@ -94,6 +95,7 @@ def test_posterior_equals_enumeration_of_joint_goals(tiny, prior):
             before = _changed(belief, {s for s, _ in u.informs}, slots, values, b, cfg.goal_change)
             for g in goals:
                 lik = c * b.act_model.prob(system, u) * _m(g, u, system, cfg.inconsistency, sizes, tiny.db)
+                lik *= math.prod(sizes[s] for s, _ in u.informs) ** alpha
                 new[tuple(g.values())] += before[tuple(g.values())] * lik
         total = sum(new.values())
         belief = {k: v / total for k, v in new.items()}

@@ -1,8 +1,11 @@
 """HIS believes a confident, consistent observation: every value of every slot of both shipped domains."""
 
+import json
+
 import pytest
 
-from dm_core.belief import HISBelief
+from dm_core.belief import BeliefConfig, HISBelief
+from dm_core.belief.usermodel import DEFAULT_TABLE
 from dm_core.domain import load_domain
 
 
@@ -50,3 +53,21 @@ def test_a_change_of_mind_after_an_offer_moves_the_belief(domain_name, offer):
     b.update(offer, [("inform(food=italian)", 1.0)])
     assert b.probability({"food": "italian"}) >= 0.8
     assert b.hypotheses(1)[0].goal["food"] == "italian"
+
+
+def test_goal_change_per_system_act_comes_from_the_act_table(tmp_path, camrest):
+    table = json.loads(DEFAULT_TABLE.read_text())
+    table["goal_change"] = {"inform_none": 0.9}
+    path = tmp_path / "table.json"
+    path.write_text(json.dumps(table))
+    after = {}
+    for name, cfg in [("default", {}), ("table", {"act_types": str(path)}), ("corrected", {"value_prior_correction": 1.0}),
+                      ("both", {"act_types": str(path), "value_prior_correction": 1.0})]:
+        b = HISBelief(camrest, BeliefConfig(**cfg))
+        b.update("request(food)", [("inform(food=swiss)", 0.95)])
+        b.update("inform(name=none,food=swiss)", [("inform(food=chinese)|reqalts()", 0.9), ("null()", 0.05)])
+        after[name] = b.probability({"food": "chinese"})
+    # after "no swiss restaurant", "how about chinese" at 0.9 against a null at 0.05: the null keeps the old
+    # goal unless the change is expected there (the table) and the value prior is not counted twice
+    assert after["default"] < 0.2 < after["table"] < after["corrected"] < after["both"]
+    assert after["both"] > 0.9

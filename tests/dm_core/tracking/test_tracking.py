@@ -153,3 +153,24 @@ def test_cross_validation_writes_parameters_the_command_reads(calls_dir, tmp_pat
                      limit=None, folds=1, output=None)
     assert run_track(args) == 0
     assert json.loads(capsys.readouterr().out)["all"]["joint/1"]["n"] == 5
+
+
+def test_goal_changes_are_counted_where_the_user_informs_a_slot_it_had_set(tmp_path):
+    from dm_core.tracking.fit import goal_changes
+
+    turns = [
+        _turn(0, [{"act": "welcomemsg", "slots": []}], [("thai", 0.9)], [(_inform(food="thai"), 0.9)], "thai",
+              {"food": "thai"}),
+        _turn(1, [{"act": "canthelp", "slots": [["food", "thai"]]}], [("greek", 0.9)],
+              [(_inform(food="greek"), 0.9)], "greek", {"food": "greek"}),
+        _turn(2, [{"act": "request", "slots": [["slot", "food"]]}], [("greek", 0.9)],
+              [(_inform(food="greek"), 0.9)], "greek", {"food": "greek"}),
+    ]
+    folder = tmp_path / "c" / "voip-3"
+    folder.mkdir(parents=True)
+    (folder / "log.json").write_text(json.dumps({"session-id": "c", "turns": [t for t, _ in turns]}))
+    (folder / "label.json").write_text(json.dumps({"session-id": "c", "turns": [lab for _, lab in turns]}))
+    (tmp_path / "c.flist").write_text("c/voip-3\n")
+    changes = goal_changes(read_calls(tmp_path), prior=0.1, weight=10.0)
+    assert changes == {"inform_none": pytest.approx((1 + 1) / 11, abs=1e-4),
+                       "request": pytest.approx((0 + 1) / 11, abs=1e-4)}
