@@ -29,7 +29,7 @@ class Settings(BaseSettings):
     max_body_bytes: int = 64 * 1024
     rate_limit_per_minute: int = Field(default=120, ge=0,
                                        description="requests a minute on one session; 0 turns every rate limit off")
-    sessions_per_ip_per_minute: int = Field(default=120, ge=0,
+    sessions_per_ip_per_minute: int = Field(default=600, ge=0,
                                             description="sessions one client IP may start a minute; 0: no limit")
     sessions_per_participant_per_minute: int = Field(default=6, ge=0,
                                                      description="sessions one participant_id may start a minute")

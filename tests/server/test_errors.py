@@ -198,6 +198,21 @@ def test_the_rate_limit_is_per_session_not_per_address(make_client):
     assert [c.get("/api/v1/trial").status_code for _ in range(10)] == [200] * 10
 
 
+def test_a_lab_of_200_behind_one_address_is_not_rate_limited_at_the_defaults(make_client):
+    """Each starts a session, says two things and reloads: 800 requests from one address."""
+    from server.settings import Settings
+
+    d = Settings.model_fields
+    c = make_client(rate_limit_per_minute=d["rate_limit_per_minute"].default,
+                    sessions_per_ip_per_minute=d["sessions_per_ip_per_minute"].default,
+                    sessions_per_participant_per_minute=d["sessions_per_participant_per_minute"].default)
+    sids = [start(c, participant_id=f"lab-{k}")["session_id"] for k in range(200)]
+    for sid in sids:
+        assert say(c, sid, "t1", acts="inform(type=bar)").status_code == 200
+        assert say(c, sid, "t2", acts="inform(area=north)").status_code == 200
+        assert c.get(f"/api/v1/sessions/{sid}").status_code == 200
+
+
 def test_only_starting_sessions_is_limited_by_address(make_client):
     c = make_client(rate_limit_per_minute=100, sessions_per_ip_per_minute=2)
     start(c), start(c)
