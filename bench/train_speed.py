@@ -23,9 +23,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from dm_core.agent import build_agent  # noqa: E402
 from dm_core.domain import load_domain  # noqa: E402
 from dm_core.experiments.conditions import get_condition  # noqa: E402
-from dm_core.experiments.runner import evaluate, make_policy, train  # noqa: E402
+from dm_core.experiments.runner import evaluate, train  # noqa: E402
 from machine import describe  # noqa: E402
 
 USER = {"error_rate": 0.15, "nbest": 3}
@@ -35,9 +36,10 @@ def run_once(domain_name: str, dialogues: int, seed: int) -> tuple[float, float,
     """(training dialogues/s wall, the same on CPU time, greedy dialogues/s, training turns, fingerprint)."""
     domain = load_domain(domain_name)
     cond = get_condition("baseline")
-    policy = make_policy(cond, domain)
+    agent = build_agent(cond, domain)
+    policy = agent.policy
     t0, c0 = time.perf_counter(), time.process_time()
-    learned = train(policy, domain, cond, USER, dialogues, [seed])
+    learned = train(agent, domain, cond, USER, dialogues, [seed])
     t_train, c_train = time.perf_counter() - t0, time.process_time() - c0
     t0 = time.perf_counter()
     tested = evaluate(policy, domain, USER, dialogues, [seed, 99])

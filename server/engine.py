@@ -17,26 +17,27 @@ TURN_REWARD = -1.0
 SUCCESS_REWARD = 20.0
 
 
-def start_policy(cond: ConditionConfig, domain: Domain, base: Path) -> Any:
-    """The condition's policy at version 0: the expert, its starting file, or a fresh learner.
+def agent_condition(cond: ConditionConfig) -> Any:
+    """The trial arm as a dm_core condition, for ``dm_core.agent.build_agent``."""
+    from dm_core.experiments.conditions import Condition
 
-    A fresh learner of a cumulative-shaping condition carries the appraisal sum in its state (as in the
-    simulation), so that shaping A leaves the optimal policy unchanged.
-    """
+    return Condition(cond.name, learner=cond.learner, shaping=cond.shaping, shaping_params=dict(cond.shaping_params),
+                     exploration=dict(cond.exploration), ktd=dict(cond.ktd))
+
+
+def start_policy(cond: ConditionConfig, domain: Domain, base: Path) -> Any:
+    """The condition's policy at version 0: its starting file, or the fresh one ``build_agent`` makes (a learner
+    of a cumulative-shaping condition carries the appraisal sum in its state, as in the simulation)."""
+    from dm_core.agent import build_agent, learner_kind
     from dm_core.policy import load_policy
 
-    if cond.learner == "expert":
-        return load_policy("expert", domain)
-    path = cond.start_policy_path(base)
+    path = cond.start_policy_path(base) if learner_kind(cond.learner).learns else None
     if path is not None and path.is_file():
         return _with_condition_settings(load_policy(path, domain), cond)
     if path is not None:
         log.warning("condition %s: starting policy %s not found; starting from a fresh %s learner",
                     cond.name, path, cond.learner)
-    from dm_core.policy.learned import make_learned_policy
-
-    return make_learned_policy(domain, learner=cond.learner, exploration=dict(cond.exploration), ktd=cond.ktd,
-                               score_feature=cond.shaping == "cumulative")
+    return build_agent(agent_condition(cond), domain).policy
 
 
 def _with_condition_settings(policy: Any, cond: ConditionConfig) -> Any:
@@ -60,16 +61,11 @@ def restore_policy(state: dict, domain: Domain) -> Any:
 
 
 def make_shaper(cond: ConditionConfig, policy: Any) -> Any | None:
-    """The condition's shaper (None for no shaping); γ follows the learner's unless the config sets it."""
-    if cond.shaping == "none":
-        return None
-    from dm_core.shaping import make_shaper as _make
+    """The condition's shaper for ``policy`` (None for no shaping), as ``build_agent`` makes it; rebuilt for each
+    transition from the session's history, so a fitted potential (B, C) does not yet persist across sessions."""
+    from dm_core.agent import build_shaper
 
-    params = dict(cond.shaping_params)
-    gamma = getattr(getattr(getattr(policy, "learner", None), "config", None), "gamma", None)
-    if gamma is not None:
-        params.setdefault("gamma", float(gamma))
-    return _make(cond.shaping, **params)
+    return build_shaper(agent_condition(cond), policy)
 
 
 def make_parser(domain: Domain) -> Any:

@@ -47,7 +47,7 @@ def learn(svc: TrialService, s: Session, sess: SessionRecord, info: ConditionInf
                                       start.action_index, next_action)
     values: dict[str, Any] = {"reward": reward, "shaped_reward": shaped if _finite(shaped) else None,
                               "appraisal": appraisal}
-    learns = info.config.learner != "expert" and info.config.learning
+    learns = info.config.learns
     if learns and cond is None:
         cond = repo.lock_condition(s, info.id)
     elif not learns:

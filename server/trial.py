@@ -7,7 +7,7 @@ import json
 import re
 import tomllib
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -29,8 +29,8 @@ class ConditionConfig(_Strict):
     """One arm of the trial: its learner, shaping, exploration and starting policy."""
 
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]{1,64}$")
-    learner: Literal["ktdq", "ktdsarsa", "expert"] = "ktdq"
-    shaping: Literal["none", "cumulative", "learned", "advice", "naive"] = "none"
+    learner: str = "ktdq"  # a name of dm_core.agent.LEARNERS
+    shaping: str = "none"  # a variant of dm_core.shaping
     shaping_params: dict[str, Any] = Field(default_factory=dict)
     exploration: dict[str, Any] = Field(default_factory=lambda: {"kind": "bonus_greedy"})
     ktd: dict[str, Any] = Field(default_factory=dict)
@@ -41,14 +41,24 @@ class ConditionConfig(_Strict):
     @model_validator(mode="after")
     def _learner_settings(self) -> "ConditionConfig":
         """Refuse, when the file is read, an exploration rule or KTD setting that the learner would refuse."""
+        from dm_core.agent import learner_kind
         from dm_core.policy.exploration import make_exploration
         from dm_core.policy.ktd import KTDConfig
+        from dm_core.shaping import shaper_class
 
-        if self.learner == "expert" and self.ktd:
-            raise ValueError(f"condition {self.name}: the expert policy has no KTD settings")
+        shaper_class(self.shaping)
+        if not learner_kind(self.learner).learns and self.ktd:
+            raise ValueError(f"condition {self.name}: the {self.learner} policy has no KTD settings")
         make_exploration(dict(self.exploration))
         KTDConfig.from_dict(self.ktd)
         return self
+
+    @property
+    def learns(self) -> bool:
+        """Whether the arm's policy updates from its sessions' transitions."""
+        from dm_core.agent import learner_kind
+
+        return learner_kind(self.learner).learns and self.learning
 
     def start_policy_path(self, base: Path) -> Path | None:
         """The starting policy file, relative paths resolved against ``base`` then the package's policies."""

@@ -116,7 +116,7 @@ def _step(svc: TrialService, s: Session, sess: SessionRecord, info: ConditionInf
     index = sess.turns
     cfg = info.config
     cond = None
-    if svc.db.sqlite and cfg.learner != "expert" and cfg.learning:
+    if svc.db.sqlite and cfg.learns:
         # One locked condition read serves both the catch-up and the update (on SQLite the write
         # transaction already excludes other writers, so taking it before the dialogue work costs nothing).
         cond = repo.lock_condition(s, info.id)

@@ -8,15 +8,16 @@ import time
 from pathlib import Path
 
 
+from dm_core.agent import build_agent
 from dm_core.domain import load_domain
 from dm_core.experiments.conditions import get_condition
-from dm_core.experiments.runner import code_version, evaluate, make_policy, train
+from dm_core.experiments.runner import code_version, evaluate, train
 from dm_core.experiments.stats import mean_ci, proportion_ci
 
 
 def _load(policy_arg: str, domain):
     if policy_arg == "random":
-        return make_policy(get_condition("random"), domain)
+        return build_agent(get_condition("random"), domain).policy
     from dm_core.policy import load_policy
     return load_policy(policy_arg, domain)
 
@@ -49,11 +50,12 @@ def run_train(args: argparse.Namespace) -> int:
 
     domain = load_domain(args.domain)
     cond = get_condition(args.condition)
-    policy = make_policy(cond, domain)
+    agent = build_agent(cond, domain)
+    policy = agent.policy
     params = {"profile": args.profile, "error_rate": args.error_rate, "nbest": args.nbest, "user": args.user,
               "error_model": args.error_model}
     t0 = time.perf_counter()
-    results = train(policy, domain, cond, params, args.dialogues, [args.seed, 11])
+    results = train(agent, domain, cond, params, args.dialogues, [args.seed, 11])
     seconds = time.perf_counter() - t0
     meta = {"domain": domain.key, "condition": cond.to_dict(), "dialogues": args.dialogues,
             "error_rate": args.error_rate, "nbest": args.nbest, "profile": args.profile, "user": args.user,

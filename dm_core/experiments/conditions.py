@@ -26,7 +26,10 @@ class Condition:
 
     @property
     def learns(self) -> bool:
-        return self.learner in ("ktdq", "ktdsarsa")
+        """Whether the condition's learner updates from transitions (``dm_core.agent.LEARNERS``)."""
+        from dm_core.agent import learner_kind
+
+        return learner_kind(self.learner).learns
 
     def with_overrides(self, **changes: Any) -> "Condition":
         """A copy with some fields replaced; dict fields are merged rather than replaced, except a dict that

@@ -39,7 +39,8 @@ def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper:
 
     Transition t is (state t, action t, reward, state t+1): −1 per system turn, +20 more on the terminal
     one if the dialogue succeeded; the learner sees the shaped reward (the appraisal ψ_t of system act t
-    enters through ``shaper``). A user who hangs up or says bye makes transition t terminal.
+    enters through ``shaper``, and so does the advice a look-ahead-advice shaper adds to the learner's
+    bootstrap). A user who hangs up or says bye makes transition t terminal.
     """
     user.reset()
     if shaper is not None:
@@ -55,12 +56,13 @@ def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper:
         shaped = reward if shaper is None else shaper.shape(
             reward, psi, t.features, None if terminal else nxt.features, terminal,
             t.action_index, None if terminal else nxt.action_index)
+        advice = None if terminal or shaper is None else shaper.bootstrap_advice(nxt.features, nxt.action_index)
         tally["task"] += reward
         tally["shaped"] += shaped
         if learn and policy.update(Transition(
                 features=t.features, action=t.action_index, reward=shaped,
                 next_features=None if terminal else nxt.features, next_mask=None if terminal else nxt.mask,
-                terminal=terminal, next_action=None if terminal else nxt.action_index)):
+                terminal=terminal, next_action=None if terminal else nxt.action_index, next_advice=advice)):
             tally["updates"] += 1
 
     while True:

@@ -14,6 +14,7 @@ from typing import Any, Callable
 import numpy as np
 
 from dm_core import __version__
+from dm_core.agent import Agent, build_agent
 from dm_core.dialogue import Dialogue
 from dm_core.domain import Domain, load_domain
 from dm_core.experiments.conditions import Condition
@@ -42,31 +43,6 @@ def code_version() -> str:
     return __version__
 
 
-def make_policy(condition: Condition, domain: Domain) -> Policy:
-    """A fresh policy for a condition (learners start from θ = 0)."""
-    if condition.learner == "expert":
-        from dm_core.policy import ExpertPolicy
-        return ExpertPolicy()
-    if condition.learner == "random":
-        from dm_core.policy.base import RandomPolicy
-        return RandomPolicy()
-    from dm_core.policy.learned import make_learned_policy
-    return make_learned_policy(domain, learner=condition.learner, exploration=condition.exploration,
-                               ktd=condition.ktd or None, score_feature=condition.shaping == "cumulative",
-                               **condition.features)
-
-
-def make_shaper(condition: Condition, policy: Policy) -> Any:
-    if condition.shaping == "none" or not condition.learns:
-        return None
-    from dm_core.shaping import make_shaper as _make
-    params = dict(condition.shaping_params)
-    gamma = getattr(getattr(getattr(policy, "learner", None), "config", None), "gamma", None)
-    if gamma is not None:
-        params.setdefault("gamma", gamma)
-    return _make(condition.shaping, **params)
-
-
 def make_user(domain: Domain, params: dict[str, Any], cues: str, rng: np.random.Generator) -> UserSimulator:
     return UserSimulator(domain, profile=params.get("profile", "average"), error_rate=params.get("error_rate", 0.15),
                          nbest=params.get("nbest", 3), rng=rng, p_flip=params.get("p_flip", 0.0),
@@ -86,15 +62,15 @@ def evaluate(policy: Policy, domain: Domain, params: dict[str, Any], n: int, rng
     return out
 
 
-def train(policy: Policy, domain: Domain, condition: Condition, params: dict[str, Any], dialogues: int,
+def train(agent: Agent, domain: Domain, condition: Condition, params: dict[str, Any], dialogues: int,
           seed_entropy: list[int], *, max_turns: int = 30, bye_rule: str = "strict",
           switch: dict[str, Any] | None = None,
           on_dialogue: Callable[[int, EpisodeResult], None] | None = None,
           on_checkpoint: Callable[[int], None] | None = None, checkpoint_every: int = 0) -> list[EpisodeResult]:
-    """Train ``policy`` online for ``dialogues`` simulated dialogues under ``condition``."""
+    """Train ``agent`` (from ``build_agent(condition, domain)``) online for ``dialogues`` simulated dialogues."""
     user = make_user(domain, params, condition.cues, np.random.default_rng(seed_entropy + [1]))
     drng = np.random.default_rng(seed_entropy + [2])
-    shaper = make_shaper(condition, policy)
+    policy, shaper = agent.policy, agent.shaper
     results = []
     if on_checkpoint and checkpoint_every:
         on_checkpoint(0)
@@ -102,7 +78,7 @@ def train(policy: Policy, domain: Domain, condition: Condition, params: dict[str
         if switch and i == int(switch["after"]) + 1:
             user.set_profile(switch["profile"])
         dlg = Dialogue(domain, policy, rng=drng, explore=True, max_turns=max_turns, bye_rule=bye_rule)
-        res = run_episode(dlg, user, policy, shaper, learn=condition.learns)
+        res = run_episode(dlg, user, policy, shaper, learn=agent.learns)
         results.append(res)
         if on_dialogue:
             on_dialogue(i, res)
@@ -118,7 +94,8 @@ def run_unit(unit: Unit, out_dir: str) -> dict[str, Any]:
     domain = load_domain(unit.study.domain)
     cond = unit.resolved_condition()
     params = unit.user_params()
-    policy = make_policy(cond, domain)
+    agent = build_agent(cond, domain)
+    policy = agent.policy
     study = unit.study
     started = time.perf_counter()
     learn_rows: list[dict[str, Any]] = []
@@ -146,7 +123,7 @@ def run_unit(unit: Unit, out_dir: str) -> dict[str, Any]:
         for u, rows in other_rows.items():  # the same goals (same stream), another simulated user
             rows.append(test_rows[-1] if u == (params.get("user") or DEFAULT_USER) else test_row(i, {**test_params, "user": u}))
 
-    train(policy, domain, cond, params, study.dialogues, unit.stream("train", unit.label), max_turns=study.max_turns,
+    train(agent, domain, cond, params, study.dialogues, unit.stream("train", unit.label), max_turns=study.max_turns,
           bye_rule=study.bye_rule, switch=study.switch, on_dialogue=on_dialogue, on_checkpoint=on_checkpoint,
           checkpoint_every=study.test_every if study.test_dialogues else 0)
     elapsed = time.perf_counter() - started

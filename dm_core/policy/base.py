@@ -37,7 +37,11 @@ class Decision:
 
 @dataclass
 class Transition:
-    """One learning step: ψ(s), the action, the (shaped) reward and what followed."""
+    """One learning step: ψ(s), the action, the (shaped) reward and what followed.
+
+    ``next_advice``, from a look-ahead-advice shaper, is added to Q(s',·) in the learner's bootstrap, so that
+    the learner bootstraps on the values the advised policy chooses by (Wiewiora et al. 2003).
+    """
 
     features: np.ndarray
     action: int
@@ -46,6 +50,7 @@ class Transition:
     next_mask: np.ndarray | None = None
     terminal: bool = False
     next_action: int | None = None
+    next_advice: np.ndarray | None = None
 
 
 class Policy(ABC):

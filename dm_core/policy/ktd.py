@@ -3,8 +3,11 @@
 θ ∈ ℝ^{A·k} follows a random walk and the reward is its noisy image through a sampled Bellman equation:
 
     θ_t = θ_{t-1} + v_t,  v_t ~ N(0, η·P_{t-1});      r_t = g_t(θ_t) + n_t,  n_t ~ N(0, P_n)
-    KTD-Q:      g(θ) = Q_θ(s,a) − γ·max_{b allowed} Q_θ(s',b)       (Q_θ(s,a) on a terminal transition)
-    KTD-SARSA:  g(θ) = Q_θ(s,a) − γ·Q_θ(s',a')                       (linear: the exact Kalman filter)
+    KTD-Q:      g(θ) = Q_θ(s,a) − γ·max_{b allowed} (Q_θ(s',b) + o_b)   (Q_θ(s,a) on a terminal transition)
+    KTD-SARSA:  g(θ) = Q_θ(s,a) − γ·(Q_θ(s',a') + o_a')                (linear: the exact Kalman filter)
+
+with o = ``next_advice`` (0 by default): what an advised policy adds to Q(s',·) when it chooses, relative to
+what the shaped reward already holds (look-ahead advice, dm_core.shaping.AdviceShaper).
 
 with Q_θ(s,·) = Θψ(s), Θ = θ.reshape(A, k), i.e. φ(s,a) = e_a ⊗ ψ(s).
 
@@ -239,8 +242,16 @@ class KalmanTD:
         return self._correct(chol, reward, r_hat, p_r, b, p_n)
 
     def update(self, psi: Any, action: int, reward: float, psi_next: Any = None, mask_next: Any = None,
-               terminal: bool = False, next_action: int | None = None) -> bool:
+               terminal: bool = False, next_action: int | None = None, next_advice: Any = None) -> bool:
         raise NotImplementedError
+
+    def _advice(self, next_advice: Any) -> np.ndarray:
+        if next_advice is None:
+            return np.zeros(self.n_actions)
+        o = np.asarray(next_advice, dtype=float)
+        if o.shape != (self.n_actions,):
+            raise ValueError(f"next_advice must have shape ({self.n_actions},), got {o.shape}")
+        return o
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-safe state; ``from_dict`` restores it bit for bit."""
@@ -290,6 +301,14 @@ class KalmanTD:
         return cls._build(head, body[:p].copy(), body[p:].copy())
 
 
+def ktd_class(kind: str) -> type[KalmanTD]:
+    """The KTD learner class of a ``kind`` (each subclass registers itself by its ``kind``)."""
+    cls = KalmanTD._kinds.get(kind)
+    if cls is None:
+        raise ValueError(f"unknown learner {kind!r} (expected one of {sorted(KalmanTD._kinds)})")
+    return cls
+
+
 def learner_from_dict(d: dict[str, Any]) -> KalmanTD:
     """A KTD-Q or KTD-SARSA learner from its dict, by ``kind``."""
     return KalmanTD.from_dict(d)
@@ -301,19 +320,21 @@ class KTDQ(KalmanTD):
     kind = "ktdq"
 
     def update(self, psi: Any, action: int, reward: float, psi_next: Any = None, mask_next: Any = None,
-               terminal: bool = False, next_action: int | None = None) -> bool:
+               terminal: bool = False, next_action: int | None = None, next_advice: Any = None) -> bool:
         """One transition (``next_action`` is ignored); False if refused, leaving the state as it was."""
         x, a = self._psi(psi), self._action(action)
         bootstrap = not terminal and psi_next is not None
         xn = self._psi(psi_next) if bootstrap else None
+        offset = self._advice(next_advice) if bootstrap else None
         allowed = np.arange(self.n_actions)
         if bootstrap and mask_next is not None:
             m = np.asarray(mask_next, dtype=bool)
             if m.shape != (self.n_actions,) or not m.any():
                 raise ValueError("mask_next must have n_actions entries, at least one True")
             allowed = np.flatnonzero(m)
-        if not (np.isfinite(reward) and np.isfinite(x).all() and (xn is None or np.isfinite(xn).all())):
-            return self._refuse("non-finite reward or features")
+        if not (np.isfinite(reward) and np.isfinite(x).all() and (xn is None or np.isfinite(xn).all())
+                and (offset is None or np.isfinite(offset).all())):
+            return self._refuse("non-finite reward, features or advice")
         cfg = self.config
         chol = self._predicted_chol()
         theta = self.theta.reshape(self.n_actions, self.n_features)
@@ -324,10 +345,13 @@ class KTDQ(KalmanTD):
         g = cfg.gamma
         if len(allowed) == 1:
             b = int(allowed[0])
-            return self._linear_step(chol, reward, q_sa - g * float(theta[b] @ xn), u - g * self._block_image(chol, xn, b))
+            return self._linear_step(chol, reward, q_sa - g * (float(theta[b] @ xn) + offset[b]),
+                                     u - g * self._block_image(chol, xn, b))
         with np.errstate(all="ignore"):
             v = self._images(chol, xn)[allowed]
             q_next = theta[allowed] @ xn
+            if next_advice is not None:
+                q_next = q_next + offset[allowed]
             p = self.dim
             lam = cfg.alpha ** 2 * (p + cfg.kappa) - p
             c = np.sqrt(p + lam)
@@ -351,7 +375,7 @@ class KTDSARSA(KalmanTD):
     kind = "ktdsarsa"
 
     def update(self, psi: Any, action: int, reward: float, psi_next: Any = None, mask_next: Any = None,
-               terminal: bool = False, next_action: int | None = None) -> bool:
+               terminal: bool = False, next_action: int | None = None, next_advice: Any = None) -> bool:
         """One transition; ``next_action`` a' is required unless terminal. False if refused."""
         x, a = self._psi(psi), self._action(action)
         bootstrap = not terminal and psi_next is not None
@@ -359,8 +383,10 @@ class KTDSARSA(KalmanTD):
             raise ValueError("KTD-SARSA needs next_action on a non-terminal transition")
         xn = self._psi(psi_next) if bootstrap else None
         an = self._action(next_action) if bootstrap else 0
-        if not (np.isfinite(reward) and np.isfinite(x).all() and (xn is None or np.isfinite(xn).all())):
-            return self._refuse("non-finite reward or features")
+        offset = float(self._advice(next_advice)[an]) if bootstrap else 0.0
+        if not (np.isfinite(reward) and np.isfinite(x).all() and (xn is None or np.isfinite(xn).all())
+                and np.isfinite(offset)):
+            return self._refuse("non-finite reward, features or advice")
         chol = self._predicted_chol()
         theta = self.theta.reshape(self.n_actions, self.n_features)
         b = self._block_image(chol, x, a)
@@ -368,5 +394,5 @@ class KTDSARSA(KalmanTD):
         if xn is not None:
             g = self.config.gamma
             b = b - g * self._block_image(chol, xn, an)
-            r_hat -= g * float(theta[an] @ xn)
+            r_hat -= g * (float(theta[an] @ xn) + offset)
         return self._linear_step(chol, float(reward), r_hat, b)

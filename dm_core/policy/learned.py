@@ -15,11 +15,10 @@ import numpy as np
 from dm_core.domain import Domain
 from dm_core.policy.base import Decision, Policy, Transition, check_mask
 from dm_core.policy.exploration import Exploration, Greedy, argmax_allowed, make_exploration
-from dm_core.policy.ktd import KTDQ, KTDSARSA, KalmanTD, KTDConfig, learner_from_dict
+from dm_core.policy.ktd import KalmanTD, KTDConfig, ktd_class, learner_from_dict
 from dm_core.summary import FeatureMap, SummaryState
 
 DEFAULT_EXPLORATION = {"kind": "bonus", "beta": 10.0, "beta0": 1.0}
-_LEARNERS = {"ktdq": KTDQ, "ktdsarsa": KTDSARSA}
 
 
 class LearnedPolicy(Policy):
@@ -78,7 +77,7 @@ class LearnedPolicy(Policy):
         if self.frozen:
             return False
         return self.learner.update(t.features, t.action, t.reward, t.next_features, t.next_mask, t.terminal,
-                                   next_action=t.next_action)
+                                   next_action=t.next_action, next_advice=t.next_advice)
 
     def to_dict(self) -> dict[str, Any]:
         return {"kind": "learned", "learner": self.learner.to_dict(), "exploration": self.exploration.to_dict(),
@@ -98,9 +97,7 @@ def make_learned_policy(domain: Domain, learner: str = "ktdq", exploration: dict
     ``score_feature`` adds the dialogue's appraisal sum to ψ(s): needed for the cumulative-potential shaping
     (variant A) to keep the optimal policy (see ``dm_core.summary.features``).
     """
-    cls = _LEARNERS.get(learner)
-    if cls is None:
-        raise ValueError(f"unknown learner {learner!r} (expected one of {sorted(_LEARNERS)})")
+    cls = ktd_class(learner)
     config = ktd if isinstance(ktd, KTDConfig) else KTDConfig.from_dict(ktd)
     fm = FeatureMap(score_feature=score_feature, score_scale=score_scale)
     return LearnedPolicy(domain, fm, cls(fm.n_actions, fm.n_features, config),

@@ -5,12 +5,12 @@ potential); ``learned`` (B, a Kalman-fitted state potential Φ̂(s) ≈ E[ψ | s
 state–action potential with Wiewiora's look-ahead advice); ``naive`` (D, r + λψ, not potential-based).
 """
 
-from dm_core.shaping.base import Shaper, make_shaper, shaper_from_dict
+from dm_core.shaping.base import Shaper, make_shaper, shaper_class, shaper_from_dict
 from dm_core.shaping.cumulative import CumulativeShaper
 from dm_core.shaping.learned import AdviceShaper, LearnedPotentialShaper
 from dm_core.shaping.simple import NaiveShaper, NoShaper
 
 __all__ = [
     "AdviceShaper", "CumulativeShaper", "LearnedPotentialShaper", "NaiveShaper", "NoShaper", "Shaper",
-    "make_shaper", "shaper_from_dict",
+    "make_shaper", "shaper_class", "shaper_from_dict",
 ]

@@ -2,7 +2,11 @@
 
 A shaper turns the task reward of transition t and the appraisal ψ_t ∈ {−1, 0, +1} of system act a_t
 (0 = none given) into the reward the learner sees. ``reset()`` starts a dialogue; state that should
-outlive a dialogue (a fitted potential) survives it. ``gamma`` must be the learner's γ.
+outlive a dialogue (a fitted potential) survives it.
+
+Each variant declares what it needs from the agent it shapes (``dm_core.agent.build_agent`` reads these):
+``score_feature``, the dialogue's appraisal score in the learner's state; ``advises``, the policy acts on
+Q + ``advice(ψ)`` and the learner bootstraps on it (``bootstrap_advice``); ``needs_gamma``, γ = the learner's.
 """
 
 from __future__ import annotations
@@ -18,6 +22,9 @@ class Shaper(ABC):
 
     variant: ClassVar[str] = ""
     registry: ClassVar[dict[str, type["Shaper"]]] = {}
+    score_feature: ClassVar[bool] = False
+    advises: ClassVar[bool] = False
+    needs_gamma: ClassVar[bool] = False
 
     def __init_subclass__(cls, **kw: Any) -> None:
         super().__init_subclass__(**kw)
@@ -32,6 +39,11 @@ class Shaper(ABC):
               next_features: np.ndarray | None = None, terminal: bool = False, action: int | None = None,
               next_action: int | None = None) -> float:
         """The reward the learner sees for transition t."""
+
+    def bootstrap_advice(self, next_features: np.ndarray, next_action: int) -> np.ndarray | None:
+        """For an advising variant, what the learner adds to Q(s',·) when it bootstraps on the transition just
+        shaped (``Transition.next_advice``); None for the others."""
+        return None
 
     @abstractmethod
     def to_dict(self) -> dict[str, Any]:
@@ -51,13 +63,19 @@ def check_appraisal(appraisal: float) -> float:
     return a
 
 
-def make_shaper(variant: str, **params: Any) -> Shaper:
-    """A shaper by variant name: none, cumulative (A), learned (B), advice (C), naive (D)."""
+def shaper_class(variant: str) -> type[Shaper]:
+    """The registered class of a variant name (ValueError naming the known ones otherwise)."""
     import dm_core.shaping  # noqa: F401  (registers the variants)
 
     cls = Shaper.registry.get(variant)
     if cls is None:
         raise ValueError(f"unknown shaping variant {variant!r} (expected one of {sorted(Shaper.registry)})")
+    return cls
+
+
+def make_shaper(variant: str, **params: Any) -> Shaper:
+    """A shaper by variant name: none, cumulative (A), learned (B), advice (C), naive (D)."""
+    cls = shaper_class(variant)
     try:
         return cls(**params)
     except TypeError as e:
@@ -66,9 +84,4 @@ def make_shaper(variant: str, **params: Any) -> Shaper:
 
 def shaper_from_dict(d: dict[str, Any]) -> Shaper:
     """Rebuild a shaper from its ``to_dict``."""
-    import dm_core.shaping  # noqa: F401
-
-    cls = Shaper.registry.get(d.get("variant", ""))
-    if cls is None:
-        raise ValueError(f"unknown shaping variant {d.get('variant')!r}")
-    return cls.from_dict(d)
+    return shaper_class(d.get("variant", "")).from_dict(d)

@@ -21,6 +21,8 @@ class CumulativeShaper(Shaper):
     """Potential λ × (sum of this dialogue's appraisals so far); reset per dialogue."""
 
     variant = "cumulative"
+    score_feature = True
+    needs_gamma = True
 
     def __init__(self, lam: float = 1.0, gamma: float = 1.0, keep_terminal: bool = False, score: float = 0.0) -> None:
         self.lam, self.gamma, self.keep_terminal = float(lam), float(gamma), bool(keep_terminal)

@@ -2,7 +2,8 @@
 
 B, ``learned``: Φ̂(s) = λ·ŵᵀψ(s) with ŵ the posterior mean of E[ψ_t | s_t] on the ψ(s) features; F =
 γΦ̂(s') − Φ̂(s), Φ̂(terminal) = 0. C, ``advice``: Φ̂(s,a) = λ·Ŵ_a ψ(s) fitted to E[ψ_t | s_t, a_t]; F =
-γΦ̂(s',a') − Φ̂(s,a) and the policy must act greedily on Q + Φ̂ (``advice(psi)``; Wiewiora et al. 2003).
+γΦ̂(s',a') − Φ̂(s,a); the learner then estimates Q* − Φ̂, so the policy acts on Q + Φ̂ (``advice(psi)``) and an
+off-policy learner bootstraps on max_b (Q + Φ̂)(s',b) (``bootstrap_advice``; Wiewiora et al. 2003).
 
 The regressor is a KTD-SARSA learner fed terminal transitions only, which makes it the exact recursive
 Bayesian least-squares fit (prior N(0, prior_var·I), noise obs_noise, forgetting η). Appraisal 0 (none
@@ -80,6 +81,7 @@ class LearnedPotentialShaper(_FittedPotential):
     """B: F = γΦ̂(s') − Φ̂(s) with Φ̂(s) ≈ λ·E[ψ | s] fitted online."""
 
     variant = "learned"
+    needs_gamma = True
 
     def potential(self, features: Any) -> float:
         """Φ̂(s) at ψ(s) under the current fit."""
@@ -101,6 +103,8 @@ class AdviceShaper(_FittedPotential):
     """C: look-ahead advice F = γΦ̂(s',a') − Φ̂(s,a) with Φ̂(s,a) ≈ λ·E[ψ | s,a]; act greedily on Q + Φ̂."""
 
     variant = "advice"
+    advises = True
+    needs_gamma = True
 
     def __init__(self, lam: float = 1.0, gamma: float = 1.0, n_actions: int = len(SUMMARY_ACTIONS),
                  n_features: int | None = None, prior_var: float = 1.0, obs_noise: float = 1.0, eta: float = 0.0,
@@ -141,6 +145,12 @@ class AdviceShaper(_FittedPotential):
             phi_next = float(self.advice(next_features)[int(next_action)])
             self._phi_prev, self._prev_action = phi_next, int(next_action)
         return float(reward) + self.gamma * phi_next - phi_now
+
+    def bootstrap_advice(self, next_features, next_action) -> np.ndarray:
+        """Φ̂(s',·) − Φ̂(s',a'): the shaped reward holds γΦ̂(s',a'), so a learner adding this to Q(s',·) bootstraps
+        on max_b (Q + Φ̂)(s',b), the value the advised policy acts on (with a' = b, exactly SARSA's target)."""
+        adv = self.advice(next_features)
+        return adv - adv[int(next_action)]
 
     def to_dict(self) -> dict[str, Any]:
         d = super().to_dict()

@@ -6,7 +6,8 @@ import pytest
 
 from dm_core.domain import load_domain
 from server.settings import Settings, SettingsError
-from server.trial import TrialConfigError, check_scenarios, load_trial
+from server import engine
+from server.trial import ConditionConfig, TrialConfigError, check_scenarios, load_trial
 
 
 @pytest.mark.parametrize("token", [None, "", "change-me", "admin"])
@@ -108,3 +109,20 @@ def test_a_condition_with_a_learned_potential_is_refused_until_the_server_keeps_
     with pytest.raises(TrialConfigError) as e:
         load_trial(p)
     assert f"shaping {shaping!r}" in str(e.value) and "across sessions" in str(e.value)
+
+
+def test_a_trial_arm_takes_every_registered_learner_and_shaping_and_the_agent_build_agent_makes(towninfo, tmp_path):
+    from dm_core.agent import LEARNERS, build_agent
+    from dm_core.shaping import Shaper
+
+    for learner in LEARNERS:
+        for variant in Shaper.registry:
+            ConditionConfig(name="a", learner=learner, shaping=variant)
+    for bad in ({"learner": "dqn"}, {"shaping": "magic"}):
+        with pytest.raises(ValueError, match="dqn|magic"):
+            ConditionConfig(name="a", **bad)
+    cfg = ConditionConfig(name="a", shaping="cumulative", shaping_params={"lam": 2.0})
+    policy = engine.start_policy(cfg, towninfo, tmp_path)
+    agent = build_agent(engine.agent_condition(cfg), towninfo)
+    assert policy.to_dict() == agent.policy.to_dict() and policy.feature_map.score_feature
+    assert engine.make_shaper(cfg, policy).to_dict() == agent.shaper.to_dict()

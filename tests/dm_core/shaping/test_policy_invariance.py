@@ -96,3 +96,34 @@ def test_cumulative_potential_needs_the_score_in_the_learners_state():
     # Without the score, the terminal step's "−λ·score" is history-dependent noise to a Markov learner and
     # the interim appraisals act like D's: the policy turns to confirmations before the last stage.
     assert train("cumulative", 0, score_feature=False)[:N_STAGES - 1] == [CONFIRM] * (N_STAGES - 1)
+
+
+def advised_q_of_an_off_policy_learner(seed, bootstrap_advice, episodes=300):
+    """KTD-Q under C with uniformly random actions (a' is rarely the advised-greedy one): Q + Φ̂ per stage."""
+    rng = np.random.default_rng(seed)
+    learner = KTDQ(2, N_STAGES, KTDConfig(gamma=GAMMA, alpha=0.5))
+    shaper = make_shaper("advice", lam=LAM, gamma=GAMMA, n_actions=2)
+    for _ in range(episodes):
+        shaper.reset()
+        a = int(rng.integers(2))
+        for s in range(N_STAGES):
+            terminal = s == N_STAGES - 1
+            xn = None if terminal else stage(s + 1)
+            an = None if terminal else int(rng.integers(2))
+            shaped = shaper.shape(task_reward(s, a, rng), appraisal(s, a, rng), stage(s), xn, terminal, a, an)
+            advice = shaper.bootstrap_advice(xn, an) if bootstrap_advice and not terminal else None
+            assert learner.update(stage(s), a, shaped, xn, None, terminal, next_advice=advice)
+            a = an
+    return np.array([learner.q_values(stage(s))[0] + shaper.advice(stage(s)) for s in range(N_STAGES)])
+
+
+# Q*(s, advance) = 20 − (stages left), confirm one less.
+Q_STAR = np.array([[20.0 - (N_STAGES - s), 19.0 - (N_STAGES - s)] for s in range(N_STAGES)])
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_off_policy_advice_bootstraps_on_q_plus_advice(seed):
+    # Wiewiora 2003: with look-ahead advice the learner estimates Q* − Φ̂, and its bootstrap must maximise
+    # Q + Φ̂ at s' as the advised policy does. Bootstrapping on max Q alone (no next_advice) is biased.
+    assert np.abs(advised_q_of_an_off_policy_learner(seed, True) - Q_STAR).max() < 1.0
+    assert np.abs(advised_q_of_an_off_policy_learner(seed, False) - Q_STAR).max() > 2.0
