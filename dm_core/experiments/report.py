@@ -12,7 +12,9 @@ from typing import Any
 import numpy as np
 
 from dm_core.experiments.config import Setting, Study
-from dm_core.experiments.stats import block_means, cohens_d, holm, mean_ci, welch
+from dm_core.experiments.stats import MIN_SEEDS, block_means, bootstrap_ci, cohens_d, fisher_exact, holm, welch
+
+STUCK = 0.5  # a seed is stuck at a checkpoint when its greedy test success is below this
 
 
 @dataclass
@@ -57,10 +59,26 @@ def load_runs(study: Study, out_dir: Path) -> dict[tuple[str, str], Runs]:
     return runs
 
 
-def _fmt(mean: float, half: float, pct: bool = False) -> str:
-    if np.isnan(mean):
+def _fmt(values: np.ndarray, pct: bool = False) -> str:
+    """Mean over seeds with its 95% bootstrap interval, or the mean alone with fewer than MIN_SEEDS seeds."""
+    a = np.asarray(values, dtype=float)
+    a = a[np.isfinite(a)]
+    if a.size == 0:
         return "–"
-    return f"{100 * mean:.1f} ± {100 * half:.1f}" if pct else f"{mean:.2f} ± {half:.2f}"
+    scale, d = (100.0, 1) if pct else (1.0, 2)
+    if a.size < MIN_SEEDS:
+        return f"{scale * a.mean():.{d}f}"
+    mean, lo, hi = (scale * float(x) for x in bootstrap_ci(a))
+    return f"{mean:.{d}f} [{lo:.{d}f}, {hi:.{d}f}]"
+
+
+def _enough(*groups: Runs | None) -> bool:
+    """Whether every group has the seeds an interval or a test needs."""
+    return all(g is not None and len(g.seeds) >= MIN_SEEDS for g in groups)
+
+
+def _p(a: np.ndarray, b: np.ndarray) -> str:
+    return f"{welch(a, b)[1]:.3g}" if min(len(a), len(b)) >= MIN_SEEDS else ""
 
 
 def _window(arr: np.ndarray, end: int, width: int) -> np.ndarray:
@@ -91,27 +109,39 @@ def _plot(study: Study, setting: Setting, runs: dict[tuple[str, str], Runs], pat
         for ax, (title, field, pct) in zip(axes, panels):
             blocks = block_means(objective(r, study.objective_lam) if field == "objective" else r.learn[field], study.block)
             x = (np.arange(blocks.shape[1]) + 1) * study.block
-            stats = np.array([mean_ci(blocks[:, j]) for j in range(blocks.shape[1])])
-            scale = 100 if pct else 1
-            ax.plot(x, scale * stats[:, 0], label=label)
-            ax.fill_between(x, scale * (stats[:, 0] - stats[:, 1]), scale * (stats[:, 0] + stats[:, 1]), alpha=0.2)
+            _curve(ax, x, blocks, 100 if pct else 1, label)
             ax.set_title(title)
             ax.set_xlabel("training dialogues")
         if has_test and r.test_at.size:
             ax = axes[2]
-            stats = np.array([mean_ci(r.test["test_success"][:, j]) for j in range(r.test_at.size)])
-            ax.plot(r.test_at, 100 * stats[:, 0], marker="o", label=label)
-            ax.fill_between(r.test_at, 100 * (stats[:, 0] - stats[:, 1]), 100 * (stats[:, 0] + stats[:, 1]), alpha=0.2)
+            _curve(ax, r.test_at, r.test["test_success"], 100, label, marker="o")
             ax.set_title("test context: success (greedy)")
             ax.set_xlabel("training dialogues")
     for ax in axes:
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("% (mean ± 95% CI)")
+    n = len(next(iter(runs.values())).seeds)
+    axes[0].set_ylabel("% (mean, 95% bootstrap CI over seeds)" if n >= MIN_SEEDS else "% (mean; too few seeds for a CI)")
     axes[0].legend(fontsize=8)
-    fig.suptitle(f"{study.name} — {setting.key} ({len(next(iter(runs.values())).seeds)} seeds)")
+    fig.suptitle(f"{study.name} — {setting.key} ({n} seeds)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def band(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per column of a [seeds, points] array: the mean and its 95% bootstrap band over seeds (NaN with fewer
+    than MIN_SEEDS seeds): what the curves draw."""
+    if values.shape[0] < MIN_SEEDS:
+        mean = values.mean(axis=0)
+        return mean, np.full_like(mean, np.nan), np.full_like(mean, np.nan)
+    return bootstrap_ci(values)
+
+
+def _curve(ax: Any, x: np.ndarray, values: np.ndarray, scale: float, label: str, **style: Any) -> None:
+    mean, lo, hi = band(values)
+    ax.plot(x, scale * mean, label=label, **style)
+    if np.isfinite(lo).any():
+        ax.fill_between(x, scale * lo, scale * hi, alpha=0.2)
 
 
 def objective(r: Runs, lam: float = 1.0) -> np.ndarray:
@@ -125,6 +155,7 @@ def _final_test_table(runs: dict[tuple[str, str], Runs], setting: Setting, prese
     """Greedy task return and turns at the last test checkpoint, with Welch's p of the return against ``base``:
     what a condition ends up with in task terms, whatever reward it learnt from."""
     rb = runs.get((setting.key, base)) if base else None
+    tested = rb is not None and _enough(rb, *(runs[(setting.key, lab)] for lab in present))
     rows = []
     for lab in present:
         r = runs[(setting.key, lab)]
@@ -132,20 +163,25 @@ def _final_test_table(runs: dict[tuple[str, str], Runs], setting: Setting, prese
             continue
         c = int(r.test_at[-1])
         ret, turns = _test_at(r, c, "test_return"), _test_at(r, c, "test_turns")
-        ref = _test_at(rb, c, "test_return") if rb is not None and lab != base else None
-        p = "" if ref is None else f"{welch(ret, ref)[1]:.3g}"
-        rows.append(f"| {lab} | {c} | {_fmt(*mean_ci(ret))} | {_fmt(*mean_ci(turns))} | {p} |")
+        ref = _test_at(rb, c, "test_return") if tested and lab != base else None
+        p = f" {'' if ref is None else _p(ret, ref)} |" if tested else ""
+        rows.append(f"| {lab} | {c} | {_fmt(ret)} | {_fmt(turns)} |{p}")
     if not rows:
         return []
+    if not tested:
+        return ["Test context at the last checkpoint (greedy, task reward only):", "",
+                "| condition | dialogues | task return | turns |", "|---|---|---|---|", *rows, ""]
     return [f"Test context at the last checkpoint (greedy, task reward only; p: Welch's test of the return against "
             f"`{base}`):", "", "| condition | dialogues | task return | turns | p (return) |", "|---|---|---|---|---|",
             *rows, ""]
 
 
 def _dialogues(times: np.ndarray) -> str:
-    """Mean ± 95% CI of per-seed dialogue counts, to the dialogue."""
-    mean, half = mean_ci(times)
-    return f"{mean:.0f} ± {half:.0f}"
+    """Mean of per-seed dialogue counts with its bootstrap interval (with enough seeds), to the dialogue."""
+    if len(times) < MIN_SEEDS:
+        return f"{np.mean(times):.0f}"
+    mean, lo, hi = (float(x) for x in bootstrap_ci(times))
+    return f"{mean:.0f} [{lo:.0f}, {hi:.0f}]"
 
 
 def _lam_text(lam: float) -> str:
@@ -166,6 +202,108 @@ def _recovery(study: Study, values: np.ndarray, level: float | None = None) -> t
         times.append((hit[0] + 1) * study.block if hit.size else post.shape[1])
         never += not hit.size
     return np.asarray(times, dtype=float), never
+
+
+def _main_table(study: Study, runs: dict[tuple[str, str], Runs], setting: Setting, present: list[str]) -> list[str]:
+    """Success at every checkpoint, and the windows the run is long enough for: the last 100 dialogues (from 100
+    dialogues on) and the success AUC over dialogues 0–400 (from 400 on)."""
+    cps = [c for c in study.checkpoints if c <= study.dialogues]
+    last100, auc = study.dialogues >= 100, study.dialogues >= 400
+    header = "| condition | seeds | " + " | ".join(f"test success @{c}" for c in cps) + \
+        (" | learning success (last 100) | task return (last 100)" if last100 else "") + \
+        (" | AUC success 0–400" if auc else "") + " | train dialogues/s |"
+    lines = [header, "|" + "---|" * (header.count("|") - 1)]
+    learning_cells = False
+    for lab in present:
+        r = runs[(setting.key, lab)]
+        cells = []
+        for c in cps:
+            t = _test_at(r, c, "test_success")
+            if t is None:
+                learning_cells = True
+                cells.append(_fmt(_window(r.learn["success"], c, 100), pct=True) + "ᴸ")
+            else:
+                cells.append(_fmt(t, pct=True))
+        if last100:
+            cells += [_fmt(_window(r.learn["success"], study.dialogues, 100), pct=True),
+                      _fmt(_window(r.learn["task_return"], study.dialogues, 100))]
+        if auc:
+            cells.append(_fmt(_window(r.learn["success"], 400, 400), pct=True))
+        lines.append(f"| {lab} | {len(r.seeds)} | " + " | ".join(cells) + f" | {np.nanmean(r.speed):.0f} |")
+    lines.append("")
+    if learning_cells:
+        lines += ["ᴸ: learning-context success over the 100 dialogues before the checkpoint (no test run there).", ""]
+    few = sorted({len(runs[(setting.key, lab)].seeds) for lab in present if len(runs[(setting.key, lab)].seeds) < MIN_SEEDS})
+    if few:
+        lines += [f"n is too small for intervals and tests: {' or '.join(map(str, few))} seeds per condition, where "
+                  f"they need at least {MIN_SEEDS}. The means above are descriptive only.", ""]
+    else:
+        lines += ["Intervals: 95% BCa bootstrap over seeds (scipy.stats.bootstrap, seeded); a rate's stays within "
+                  "[0, 100%].", ""]
+    return lines
+
+
+def _difference_tables(study: Study, runs: dict[tuple[str, str], Runs], setting: Setting, present: list[str],
+                       base: str) -> list[str]:
+    """Each condition against ``base``: Welch's test of success per checkpoint (with the stuck-seed counts and
+    Fisher's exact test beside it), of the success AUC over dialogues 0–400, and the dialogues to reach
+    ``base``'s success at 400. Holm-corrected within each test's column."""
+    rb = runs[(setting.key, base)]
+    others = [lab for lab in present if lab != base]
+    if not others or not _enough(rb, *(runs[(setting.key, lab)] for lab in others)):
+        return []
+    cps = [c for c in study.checkpoints if c <= study.dialogues]
+    rows = []
+    for lab in others:
+        r = runs[(setting.key, lab)]
+        for c in cps:
+            a, b = _test_at(r, c, "test_success"), _test_at(rb, c, "test_success")
+            kind, stuck = "test", None
+            if a is None or b is None:
+                a, b, kind = _window(r.learn["success"], c, 100), _window(rb.learn["success"], c, 100), "learning"
+            else:
+                k_a, k_b = int((a < STUCK).sum()), int((b < STUCK).sum())
+                stuck = (k_a, a.size, k_b, b.size, fisher_exact(k_a, a.size, k_b, b.size))
+            t, p = welch(a, b)
+            rows.append((lab, c, kind, a.mean() - b.mean(), t, p, cohens_d(a, b), stuck))
+    adj = holm([row[5] for row in rows])
+    fisher = [row[7][4] if row[7] else float("nan") for row in rows]
+    adj_f = holm(fisher)
+    lines = [f"Difference to `{base}` in success (Welch's t-test per checkpoint; stuck: seeds below "
+             f"{100 * STUCK:.0f}% greedy test success, with Fisher's exact test; each test's p Holm-corrected over "
+             "this table):", "",
+             "| condition | dialogues | context | Δ success (pts) | t | p | p (Holm) | Cohen's d "
+             "| stuck (this / base) | Fisher p | Fisher p (Holm) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for (lab, c, kind, diff, t, p, d, stuck), pa, pf in zip(rows, adj, adj_f):
+        fisher_cells = (f"{stuck[0]}/{stuck[1]} / {stuck[2]}/{stuck[3]} | {stuck[4]:.3g} | {pf:.3g}" if stuck
+                        else "– | – | –")
+        lines.append(f"| {lab} | {c} | {kind} | {100 * diff:+.1f} | {t:.2f} | {p:.3g} | {pa:.3g} | {d:.2f} | "
+                     f"{fisher_cells} |")
+    lines.append("")
+    if study.dialogues >= 400:
+        auc_b = _window(rb.learn["success"], 400, 400)
+        tests = [(lab, _window(runs[(setting.key, lab)].learn["success"], 400, 400)) for lab in others]
+        pv = [welch(a, auc_b)[1] for _, a in tests]
+        lines += [f"Difference to `{base}` in learning-context success AUC over dialogues 0–400 (Welch's t-test, "
+                  "Holm-corrected over the conditions):", "",
+                  "| condition | Δ AUC (pts) | t | p | p (Holm) | Cohen's d |", "|---|---|---|---|---|---|"]
+        for (lab, a), pa in zip(tests, holm(pv)):
+            t, p = welch(a, auc_b)
+            lines.append(f"| {lab} | {100 * (a.mean() - auc_b.mean()):+.1f} | {t:.2f} | {p:.3g} | {pa:.3g} | "
+                         f"{cohens_d(a, auc_b):.2f} |")
+        lines.append("")
+    ref400 = _test_at(rb, 400, "test_success")
+    if ref400 is not None:
+        target = ref400.mean()
+        lines += [f"Dialogues needed to reach `{base}`'s mean test success at 400 ({100 * target:.1f}%):", ""]
+        for lab in present:
+            r = runs[(setting.key, lab)]
+            means = r.test["test_success"].mean(axis=0)
+            hit = [int(c) for c, m in zip(r.test_at, means) if c > 0 and m >= target]
+            lines.append(f"- {lab}: {hit[0] if hit else 'not reached'}")
+        lines.append("")
+    return lines
 
 
 def write_report(study: Study, out_dir: Path) -> Path:
@@ -196,56 +334,10 @@ def write_report(study: Study, out_dir: Path) -> Path:
         png = out_dir / f"curves_{setting.key.replace('=', '').replace(',', '_').replace('.', 'p') or 'default'}.png"
         _plot(study, setting, runs, png)
         lines += [f"## Setting: {setting.key}", "", f"![curves]({png.name})", ""]
-        cps = [c for c in study.checkpoints if c <= study.dialogues]
-        header = "| condition | seeds | " + " | ".join(f"test success @{c}" for c in cps) + \
-                 " | learning success (last 100) | task return (last 100) | AUC success 0–400 | train dialogues/s |"
-        lines += [header, "|" + "---|" * (header.count("|") - 1)]
-        for lab in present:
-            r = runs[(setting.key, lab)]
-            cells = []
-            for c in cps:
-                t = _test_at(r, c, "test_success")
-                cells.append(_fmt(*mean_ci(t), pct=True) if t is not None else _fmt(*mean_ci(_window(r.learn["success"], c, 100)), pct=True) + "ᴸ")
-            auc = _window(r.learn["success"], min(400, study.dialogues), min(400, study.dialogues))
-            lines.append(f"| {lab} | {len(r.seeds)} | " + " | ".join(cells) +
-                         f" | {_fmt(*mean_ci(_window(r.learn['success'], study.dialogues, 100)), pct=True)}"
-                         f" | {_fmt(*mean_ci(_window(r.learn['task_return'], study.dialogues, 100)))}"
-                         f" | {_fmt(*mean_ci(auc), pct=True)} | {np.nanmean(r.speed):.0f} |")
-        lines += ["", "ᴸ: learning-context success over the 100 dialogues before the checkpoint (no test run there).", ""]
+        lines += _main_table(study, runs, setting, present)
         base = study.compare_to
         if base and (setting.key, base) in runs:
-            rb = runs[(setting.key, base)]
-            rows, pvals = [], []
-            for lab in present:
-                if lab == base:
-                    continue
-                r = runs[(setting.key, lab)]
-                for c in cps:
-                    a, b = _test_at(r, c, "test_success"), _test_at(rb, c, "test_success")
-                    kind = "test"
-                    if a is None or b is None:
-                        a, b, kind = _window(r.learn["success"], c, 100), _window(rb.learn["success"], c, 100), "learning"
-                    t, p = welch(a, b)
-                    rows.append((lab, c, kind, a.mean() - b.mean(), t, p, cohens_d(a, b)))
-                    pvals.append(p)
-            adj = holm(pvals)
-            if rows:
-                lines += [f"Difference to `{base}` in success (Welch's t-test per checkpoint, Holm-corrected over this table):", "",
-                          "| condition | dialogues | context | Δ success (pts) | t | p | p (Holm) | Cohen's d |",
-                          "|---|---|---|---|---|---|---|---|"]
-                for (lab, c, kind, diff, t, p, d), pa in zip(rows, adj):
-                    lines.append(f"| {lab} | {c} | {kind} | {100 * diff:+.1f} | {t:.2f} | {p:.3g} | {pa:.3g} | {d:.2f} |")
-                lines.append("")
-            ref400 = _test_at(rb, 400, "test_success")
-            if ref400 is not None:
-                target = ref400.mean()
-                lines += [f"Dialogues needed to reach `{base}`'s mean test success at 400 ({100 * target:.1f}%):", ""]
-                for lab in present:
-                    r = runs[(setting.key, lab)]
-                    means = r.test["test_success"].mean(axis=0)
-                    hit = [int(c) for c, m in zip(r.test_at, means) if c > 0 and m >= target]
-                    lines.append(f"- {lab}: {hit[0] if hit else 'not reached'}")
-                lines.append("")
+            lines += _difference_tables(study, runs, setting, present, base)
         lines += _final_test_table(runs, setting, present, base)
         if study.switch:
             after = int(study.switch["after"])
@@ -273,17 +365,17 @@ def write_report(study: Study, out_dir: Path) -> Path:
                 common = "–"
                 if ref is not None:
                     rc, never_c = _recovery(study, obj, ref_level)
-                    if lab != base:
-                        p_ro = f" ({welch(ro, ref_own)[1]:.3g})"
-                        p_common = f" ({welch(rc, ref_common)[1]:.3g})"
-                        p_adapt = f" ({welch(adapt, _window(ref_obj, after + 200, 200))[1]:.3g})"
-                        p_last = f" ({welch(last, _window(ref_obj, study.dialogues, 200))[1]:.3g})"
+                    if lab != base and _enough(r, ref):
+                        p_ro = f" ({_p(ro, ref_own)})"
+                        p_common = f" ({_p(rc, ref_common)})"
+                        p_adapt = f" ({_p(adapt, _window(ref_obj, after + 200, 200))})"
+                        p_last = f" ({_p(last, _window(ref_obj, study.dialogues, 200))})"
                     common = f"{_dialogues(rc)}{p_common}, {never_c} never"
-                lines.append(f"| {lab} | {_fmt(*mean_ci(_window(obj, after, 100)))} | "
+                lines.append(f"| {lab} | {_fmt(_window(obj, after, 100))} | "
                              f"{_dialogues(ro)}{p_ro}, {never} never | {common} | "
-                             f"{_dialogues(rs)} | {_fmt(*mean_ci(adapt))}{p_adapt} | "
-                             f"{_fmt(*mean_ci(last))}{p_last} | "
-                             f"{_fmt(*mean_ci(_window(r.learn['success'], study.dialogues, 200)), pct=True)} |")
+                             f"{_dialogues(rs)} | {_fmt(adapt)}{p_adapt} | "
+                             f"{_fmt(last)}{p_last} | "
+                             f"{_fmt(_window(r.learn['success'], study.dialogues, 200), pct=True)} |")
             lines.append("")
     summary = out_dir / "summary.md"
     summary.write_text("\n".join(lines) + "\n")

@@ -1,4 +1,5 @@
-"""Statistics for the study: confidence intervals, Welch's t-test with Holm correction, effect sizes."""
+"""Statistics for the study: bootstrap intervals over seeds, Welch's and Fisher's tests with Holm correction,
+effect sizes."""
 
 from __future__ import annotations
 
@@ -25,6 +26,41 @@ def mean_ci(values: Sequence[float] | np.ndarray) -> tuple[float, float]:
     if a.size == 1:
         return float(a[0]), 0.0
     return float(a.mean()), float(_t_quantile(a.size - 1) * a.std(ddof=1) / math.sqrt(a.size))
+
+
+MIN_SEEDS = 10  # below this many seeds per condition, the report gives no interval and no test
+
+
+def bootstrap_ci(values: Sequence[float] | np.ndarray, level: float = 0.95, seed: int = 0,
+                 n_resamples: int = 9999) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean over seeds (axis 0) and the BCa bootstrap interval (scipy.stats.bootstrap, seeded), per column.
+
+    Resampling seeds keeps every bound within the range of the per-seed values, so a rate's interval stays in
+    [0, 1]. A column whose values are all equal has the interval [v, v]; with fewer than 2 values it is NaN.
+    """
+    from scipy import stats
+
+    a = np.asarray(values, dtype=float)
+    flat = a.reshape(a.shape[0], -1)
+    n = flat.shape[0]
+    mean = flat.mean(axis=0) if n else np.full(flat.shape[1], np.nan)
+    lo, hi = mean.copy(), mean.copy()
+    if n < 2:
+        lo[:], hi[:] = np.nan, np.nan
+    else:
+        varying = np.flatnonzero(flat.max(axis=0) > flat.min(axis=0))
+        if varying.size:
+            res = stats.bootstrap((flat[:, varying],), np.mean, axis=0, vectorized=True, method="BCa",
+                                  confidence_level=level, n_resamples=n_resamples, rng=np.random.default_rng(seed))
+            lo[varying], hi[varying] = res.confidence_interval.low, res.confidence_interval.high
+    return mean.reshape(a.shape[1:]), lo.reshape(a.shape[1:]), hi.reshape(a.shape[1:])
+
+
+def fisher_exact(k_a: int, n_a: int, k_b: int, n_b: int) -> float:
+    """Two-sided p of Fisher's exact test that k_a of n_a and k_b of n_b come from the same rate."""
+    from scipy import stats
+
+    return float(stats.fisher_exact([[k_a, n_a - k_a], [k_b, n_b - k_b]]).pvalue)
 
 
 def proportion_ci(successes: int, n: int) -> tuple[float, float]:

@@ -42,10 +42,10 @@ def test_a_study_writes_its_outputs_and_resumes(study, tmp_path):
     out = tmp_path / "out"
     summary = run_study(study, out, workers=1, progress=False)
     text = summary.read_text()
-    assert "| baseline | 2 |" in text and "| social | 2 |" in text and "Welch" in text
+    assert "| baseline | 2 |" in text and "| social | 2 |" in text and "n is too small" in text
     finals = [[float(r["test_return"]) for r in _rows(out / "units" / f"social__default__s{s}.test.csv")][-1]
               for s in (0, 1)]
-    assert f"| social | 8 | {sum(finals) / 2:.2f} ± " in text  # the greedy task return at the last checkpoint
+    assert f"| social | 8 | {sum(finals) / 2:.2f} | " in text  # the greedy task return at the last checkpoint
     assert (out / "curves_default.png").stat().st_size > 1000
     rows = _rows(out / "dialogues.csv")
     assert len(rows) == 2 * 2 * 8
@@ -72,17 +72,18 @@ def test_a_different_config_is_not_mixed_into_old_results(study, tmp_path):
 
 def test_a_switch_study_reports_its_objective_with_the_study_lambda(tmp_path):
     cfg = tmp_path / "sw.toml"
-    cfg.write_text(CONFIG.replace('name = "tiny"', 'name = "sw"\nobjective_lam = 2.0')
+    cfg.write_text(CONFIG.replace('name = "tiny"', 'name = "sw"\nobjective_lam = 2.0').replace("seeds = 2", "seeds = 10")
                    + '[switch]\nafter = 4\nprofile = "impatient"\n')
     study = load_study(str(cfg))
     out = tmp_path / "out"
     text = run_study(study, out, workers=1, progress=False).read_text()
     assert "objective = task return + 2 × appraisal score" in text
     objective = [[float(r["task_return"]) + 2 * (int(r["appraisals_pos"]) - int(r["appraisals_neg"]))
-                  for r in _rows(out / "units" / f"social__default__s{s}.csv")] for s in (0, 1)]
-    last = sum(sum(o) / len(o) for o in objective) / 2  # "objective, last 200" spans all 8 dialogues here
+                  for r in _rows(out / "units" / f"social__default__s{s}.csv")] for s in range(10)]
+    last = sum(sum(o) / len(o) for o in objective) / 10  # "objective, last 200" spans all 8 dialogues here
     social_row = text.split("| social |")[-1].splitlines()[0]
     assert f"{last:.2f}" in social_row and " never | " in social_row and social_row.count("(") >= 4  # four p's
     assert "recovery to `baseline`'s pre-switch level" in text
     study.objective_lam = 1.0  # report-only: the finished runs are reused, not refused as another config
     assert "objective = task return + appraisal score" in run_study(study, out, workers=1, progress=False).read_text()
+
