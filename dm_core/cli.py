@@ -79,7 +79,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("experiment", help="run a study from a config file (TOML)")
     p.add_argument("config")
     p.add_argument("--out", default=None, help="output folder (default: runs/<study name>)")
-    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: one per CPU)")
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="run the units on this Dask scheduler's workers instead of a local process pool")
     p.add_argument("--seeds", type=int, default=None, help="override the number of seeds")
     p.add_argument("--dialogues", type=int, default=None, help="override the dialogues per run")
     p.set_defaults(func=_lazy("dm_core.experiments.cli:run_experiment"))

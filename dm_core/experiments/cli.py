@@ -77,7 +77,8 @@ def run_experiment(args: argparse.Namespace) -> int:
 
     study = load_study(args.config, seeds=args.seeds, dialogues=args.dialogues)
     out = Path(args.out or Path("runs") / study.name)
-    summary = run_study(study, out, workers=args.workers)
+    summary = run_study(study, out, workers=args.workers, scheduler=args.scheduler)
+    print(summary.read_text())
     print(f"wrote {summary} (and curves, dialogues.csv) for {len(study.units())} runs")
     if study.test_users:
         from dm_core.experiments.transfer import write_transfer

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 import os
 import subprocess
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import numpy as np
 
@@ -87,10 +90,29 @@ def train(agent: Agent, domain: Domain, condition: Condition, params: dict[str, 
     return results
 
 
-def run_unit(unit: Unit, out_dir: str) -> dict[str, Any]:
-    """Run one unit and write ``<id>.csv`` (learning context) and ``<id>.test.csv`` (test context)."""
-    out = Path(out_dir) / "units"
-    out.mkdir(parents=True, exist_ok=True)
+@dataclass
+class UnitResult:
+    """What one unit produced: its CSVs (file name -> text: ``<id>.csv``, ``<id>.test.csv`` and one
+    ``<id>.test.<user>.csv`` per other test user) and its metadata; ``save`` writes them."""
+
+    id: str
+    files: dict[str, str]
+    meta: dict[str, Any]
+
+    def save(self, out_dir: Path) -> None:
+        """Write the CSVs and, last, ``<id>.json`` (which marks the unit done)."""
+        out = out_dir / "units"
+        out.mkdir(parents=True, exist_ok=True)
+        for name, text in (*self.files.items(), (f"{self.id}.json", json.dumps(self.meta, indent=1))):
+            tmp = out / (name + ".tmp")
+            with tmp.open("w", newline="") as f:
+                f.write(text)
+            os.replace(tmp, out / name)
+
+
+def run_unit(unit: Unit) -> UnitResult:
+    """Run one unit (learning context, and the test context at every checkpoint); nothing is written here, so
+    a unit can run on another machine."""
     domain = load_domain(unit.study.domain)
     cond = unit.resolved_condition()
     params = unit.user_params()
@@ -127,27 +149,21 @@ def run_unit(unit: Unit, out_dir: str) -> dict[str, Any]:
           bye_rule=study.bye_rule, switch=study.switch, on_dialogue=on_dialogue, on_checkpoint=on_checkpoint,
           checkpoint_every=study.test_every if study.test_dialogues else 0)
     elapsed = time.perf_counter() - started
-    _write_csv(out / f"{unit.id}.csv", LEARN_FIELDS, learn_rows)
-    _write_csv(out / f"{unit.id}.test.csv", TEST_FIELDS, test_rows)
-    for u, rows in other_rows.items():
-        _write_csv(out / f"{unit.id}.test.{u}.csv", TEST_FIELDS, rows)
     meta = {"id": unit.id, "label": unit.label, "setting": unit.setting.as_dict(), "seed": unit.seed,
             "condition": cond.to_dict(), "user": params, "seconds": elapsed,
             "train_dialogues_per_s": study.dialogues / elapsed if elapsed else None,
             "policy_version": getattr(policy, "version", 0)}
-    tmp = out / f"{unit.id}.json.tmp"
-    tmp.write_text(json.dumps(meta, indent=1))
-    os.replace(tmp, out / f"{unit.id}.json")  # the .json marks the unit done (resume skips it)
-    return meta
+    files = {f"{unit.id}.csv": _csv_text(LEARN_FIELDS, learn_rows), f"{unit.id}.test.csv": _csv_text(TEST_FIELDS, test_rows),
+             **{f"{unit.id}.test.{u}.csv": _csv_text(TEST_FIELDS, rows) for u, rows in other_rows.items()}}
+    return UnitResult(unit.id, files, meta)
 
 
-def _write_csv(path: Path, fields: list[str], rows: list[dict[str, Any]]) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with tmp.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=fields)
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(tmp, path)
+def _csv_text(fields: list[str], rows: list[dict[str, Any]]) -> str:
+    f = io.StringIO(newline="")
+    w = csv.DictWriter(f, fieldnames=fields)
+    w.writeheader()
+    w.writerows(rows)
+    return f.getvalue()
 
 
 def pending_units(study: Study, out_dir: Path) -> list[Unit]:
@@ -161,8 +177,14 @@ def _runs_part(study: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in study.items() if k not in REPORT_ONLY}
 
 
-def run_study(study: Study, out_dir: Path, workers: int | None = None, progress: bool = True) -> Path:
-    """Run every pending unit of a study (resumable) and write the report; returns the summary path."""
+def run_study(study: Study, out_dir: Path, workers: int | None = None, progress: bool = True,
+              scheduler: str | None = None) -> Path:
+    """Run every pending unit of a study (resumable) and write the report; returns the summary path.
+
+    Units run in a local process pool of ``workers`` processes (in this process with 1), or, given the address
+    of a Dask scheduler (``tcp://host:port``), on that cluster's workers; either way this process writes the
+    results as they come back, so the workers need the package but not the output folder.
+    """
     from dm_core.experiments.report import write_report
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -176,20 +198,34 @@ def run_study(study: Study, out_dir: Path, workers: int | None = None, progress:
     manifest.write_text(json.dumps(record, indent=1))
     todo = pending_units(study, out_dir)
     total = len(study.units())
-    workers = workers or os.cpu_count() or 1
     bar = _progress(total, total - len(todo), progress, study.name)
-    if workers == 1:
+    if todo and scheduler is None and (workers or os.cpu_count() or 1) == 1:
         for u in todo:
-            run_unit(u, str(out_dir))
+            run_unit(u).save(out_dir)
             bar.update(1)
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [pool.submit(run_unit, u, str(out_dir)) for u in todo]
-            for fut in as_completed(futures):
-                fut.result()
+    elif todo:
+        with _executor(workers, scheduler) as pool:
+            for fut in as_completed([pool.submit(run_unit, u) for u in todo]):
+                fut.result().save(out_dir)
                 bar.update(1)
     bar.close()
     return write_report(study, out_dir)
+
+
+@contextmanager
+def _executor(workers: int | None, scheduler: str | None) -> Iterator[Executor]:
+    """A local process pool, or an executor on the Dask cluster whose scheduler is at ``scheduler``."""
+    if scheduler is None:
+        with ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
+            yield pool
+        return
+    try:
+        from distributed import Client
+    except ImportError:
+        raise SystemExit("--scheduler needs dask's distributed package: pip install 'socialdm[experiments]'") from None
+    with Client(scheduler) as client:
+        with client.get_executor(pure=False) as pool:
+            yield pool
 
 
 class _NoBar:
@@ -198,10 +234,11 @@ class _NoBar:
 
 
 def _progress(total: int, done: int, enabled: bool, name: str) -> Any:
+    """Units done of the study's total, with the rate and the estimated time left (tqdm, on stderr)."""
     if not enabled:
         return _NoBar()
     try:
         from tqdm import tqdm
     except ImportError:
         return _NoBar()
-    return tqdm(total=total, initial=done, desc=name, unit="run")
+    return tqdm(total=total, initial=done, desc=name, unit="unit", smoothing=0.1)

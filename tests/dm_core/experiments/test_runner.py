@@ -87,3 +87,26 @@ def test_a_switch_study_reports_its_objective_with_the_study_lambda(tmp_path):
     study.objective_lam = 1.0  # report-only: the finished runs are reused, not refused as another config
     assert "objective = task return + appraisal score" in run_study(study, out, workers=1, progress=False).read_text()
 
+
+def test_a_study_on_a_dask_cluster_writes_the_local_runs_csvs_byte_for_byte(study, tmp_path, capsys):
+    distributed = pytest.importorskip("distributed")
+    local, remote = tmp_path / "local", tmp_path / "cluster"
+    run_study(study, local, workers=1, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        run_study(study, remote, progress=True, scheduler=cluster.scheduler_address)
+    files = sorted(p.name for p in (local / "units").glob("*.csv"))
+    assert len(files) == 2 * 2 * 2 and files == sorted(p.name for p in (remote / "units").glob("*.csv"))
+    for name in files:
+        assert (remote / "units" / name).read_bytes() == (local / "units" / name).read_bytes()
+    assert (remote / "dialogues.csv").read_bytes() == (local / "dialogues.csv").read_bytes()
+    bar = capsys.readouterr().err.replace("\r", "\n").splitlines()
+    assert any("4/4" in line and "<00:00" in line for line in bar)  # units done, and the estimated time left
+
+
+def test_the_experiment_command_prints_a_short_two_seed_study_without_meaningless_columns(study, tmp_path, capsys):
+    from dm_core.cli import main
+
+    assert main(["experiment", study.source, "--out", str(tmp_path / "out"), "--workers", "1"]) == 0
+    printed = capsys.readouterr().out
+    assert "| baseline | 2 |" in printed and "n is too small for intervals and tests: 2 seeds" in printed
+    assert "last 100" not in printed and "AUC" not in printed and "Welch" not in printed
