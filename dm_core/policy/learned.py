@@ -2,8 +2,8 @@
 
 An optional ``advisor`` (an object with ``advice(psi) -> array[A]``, e.g. the state–action shaper of
 ``dm_core.shaping``) is added to Q before selection: with look-ahead advice the learner estimates Q* − Φ,
-so acting on Q + Φ is what keeps the policy invariant (Wiewiora et al. 2003). The advisor is not part of
-``to_dict``; whoever owns the shaper restores and reattaches it.
+so acting on Q + Φ is what keeps the policy invariant (Wiewiora et al. 2003). ``dm_core.agent.build_agent``
+attaches it; ``to_dict`` keeps a shaper advisor's state, so a saved advised policy chooses as it did.
 """
 
 from __future__ import annotations
@@ -80,13 +80,23 @@ class LearnedPolicy(Policy):
                                    next_action=t.next_action, next_advice=t.next_advice)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"kind": "learned", "learner": self.learner.to_dict(), "exploration": self.exploration.to_dict(),
-                "features": self.feature_map.to_dict(), "frozen": self.frozen}
+        """The learner, exploration, feature map and frozen flag; an advisor with ``to_dict`` (a C shaper) too, so
+        that a saved advised policy chooses as it did."""
+        d = {"kind": "learned", "learner": self.learner.to_dict(), "exploration": self.exploration.to_dict(),
+             "features": self.feature_map.to_dict(), "frozen": self.frozen}
+        if self.advisor is not None and hasattr(self.advisor, "to_dict"):
+            d["advisor"] = self.advisor.to_dict()
+        return d
 
     @classmethod
     def from_dict(cls, d: dict[str, Any], domain: Domain) -> "LearnedPolicy":
+        advisor = None
+        if d.get("advisor") is not None:
+            from dm_core.shaping import shaper_from_dict
+
+            advisor = shaper_from_dict(d["advisor"])
         return cls(domain, FeatureMap.from_dict(d.get("features", {})), learner_from_dict(d["learner"]),
-                   make_exploration(d.get("exploration")), frozen=bool(d.get("frozen", False)))
+                   make_exploration(d.get("exploration")), frozen=bool(d.get("frozen", False)), advisor=advisor)
 
 
 def make_learned_policy(domain: Domain, learner: str = "ktdq", exploration: dict[str, Any] | None = None,

@@ -83,3 +83,19 @@ def test_an_unknown_learner_or_shaping_is_refused_by_name(towninfo):
         build_agent(get_condition("baseline", learner="dqn"), towninfo)
     with pytest.raises(ValueError, match="unknown shaping variant 'magic'"):
         build_agent(get_condition("baseline", shaping="magic"), towninfo)
+
+
+def test_a_saved_advised_policy_chooses_as_it_did(towninfo, tmp_path):
+    from dm_core.dialogue import Dialogue
+    from dm_core.policy import load_policy, save_policy
+
+    cond = get_condition("social-advice")
+    agent = build_agent(cond, towninfo)
+    train(agent, towninfo, cond, {"error_rate": 0.15, "nbest": 3}, 5, [4])
+    save_policy(agent.policy, tmp_path / "c.json")
+    loaded = load_policy(str(tmp_path / "c.json"), towninfo)
+    dlg = Dialogue(towninfo, agent.policy, rng=np.random.default_rng(0), explore=False)
+    dlg.start()
+    state, mask = dlg.observe(acts=[("inform(food=chinese)", 1.0)])
+    a, b = (p.choose(state, mask, np.random.default_rng(0), explore=False) for p in (agent.policy, loaded))
+    assert a.to_dict() == b.to_dict() and loaded.advisor.to_dict() == agent.shaper.to_dict()
