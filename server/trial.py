@@ -133,8 +133,10 @@ class TrialConfig(_Strict):
         names = [c.name for c in v]
         if len(set(names)) != len(names):
             raise ValueError(f"condition names must be unique: {names}")
+        from dm_core.shaping import shaper_class
+
         for c in v:
-            if c.shaping in ("learned", "advice"):
+            if shaper_class(c.shaping).fitted:
                 raise ValueError(f"condition {c.name}: shaping {c.shaping!r} fits its potential across dialogues, and "
                                  "the server does not yet keep that potential across sessions (it would be refitted "
                                  "within each session and forgotten after it); use none, cumulative or naive")

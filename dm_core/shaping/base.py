@@ -6,7 +6,8 @@ outlive a dialogue (a fitted potential) survives it.
 
 Each variant declares what it needs from the agent it shapes (``dm_core.agent.build_agent`` reads these):
 ``score_feature``, the dialogue's appraisal score in the learner's state; ``advises``, the policy acts on
-Q + ``advice(ψ)`` and the learner bootstraps on it (``bootstrap_advice``); ``needs_gamma``, γ = the learner's.
+Q + ``advice(ψ)`` and the learner bootstraps on it (``bootstrap_advice``); ``needs_gamma``, γ = the learner's;
+``fitted``, a potential fitted across dialogues (state the server does not yet keep across sessions).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ class Shaper(ABC):
     score_feature: ClassVar[bool] = False
     advises: ClassVar[bool] = False
     needs_gamma: ClassVar[bool] = False
+    fitted: ClassVar[bool] = False
 
     def __init_subclass__(cls, **kw: Any) -> None:
         super().__init_subclass__(**kw)

@@ -26,6 +26,8 @@ from dm_core.summary import SUMMARY_ACTIONS
 class _FittedPotential(Shaper):
     """Shared machinery: a lazily sized regressor over ψ(s) with one output per potential 'action'."""
 
+    fitted = True
+
     def __init__(self, lam: float = 1.0, gamma: float = 1.0, n_features: int | None = None,
                  prior_var: float = 1.0, obs_noise: float = 1.0, eta: float = 0.0,
                  regressor: dict[str, Any] | None = None, phi_prev: float | None = None) -> None:
