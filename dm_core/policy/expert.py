@@ -2,7 +2,8 @@
 
 Rules over the summary state, first allowed match wins:
  1. turn 0 → greet;
- 2. the user says bye, or the task is completed and the user thanks / declines more → bye;
+ 2. the user says bye, or the task is completed and the user declines more → bye (a thank-you or an ack
+    is not a goodbye: users say it mid-dialogue and go on asking; rule 7 asks whether they want more);
  3. h-status rejected or last-uact reqalts → offeralt (offer if nothing was offered yet); (HDC row 1)
  4. requests pending → inform about the venue in focus (offer one first if there is none);
  5. h-status notfound → offer (tells the user nothing matches), unless b(h1) ≤ ``tentative`` → confirm;
@@ -39,7 +40,7 @@ class ExpertPolicy(Policy):
     def preferences(self, s: SummaryState, allowed: set[str]) -> list[str]:
         """The actions the rules propose for state s, most preferred first."""
         prefs: list[str] = ["greet"] if s.turn == 0 else []
-        if s.last_uact == "bye" or (s.h_status == "completed" and s.last_uact in ("thankyou", "negate")):
+        if s.last_uact == "bye" or (s.h_status == "completed" and s.last_uact == "negate"):
             prefs.append("bye")
         if s.h_status == "rejected" or s.last_uact == "reqalts":
             prefs += ["offeralt", "offer"]

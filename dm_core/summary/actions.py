@@ -10,11 +10,13 @@ Mask rules (True = allowed):
 - offeralt: something has been offered already (a venue or a no-match);
 - inform: a real venue is in focus and the user's requests are pending;
 - reqmore: a real venue is in focus;
-- bye: once the user has taken up an offer (h-status accepted or completed) or nothing matches (notfound),
-  when the user says bye or thanks, or from turn ``BYE_ANYWAY_TURN`` on. Closing an information dialogue
-  before that makes no sense, and without the rule an untrained learner can settle on hanging up (an early
-  −1 beats a long failure): with bye allowed right after any offer, 2 of 20 TownInfo baseline seeds were
-  still stuck on offer-then-bye at 200 dialogues; with this rule none were (20 seeds, 15% error).
+- bye: when the user says bye; otherwise only with no request pending, and once the user has taken up an
+  offer (h-status accepted or completed) or nothing matches (notfound), or from turn ``BYE_ANYWAY_TURN`` on.
+  Closing an information dialogue before that makes no sense, and without the rule an untrained learner can
+  settle on hanging up (an early −1 beats a long failure): with bye allowed right after any offer, 2 of 20
+  TownInfo baseline seeds were still stuck on offer-then-bye at 200 dialogues; with this rule none were
+  (20 seeds, 15% error). A "thank you" or "ok" is not a goodbye: users say it mid-dialogue (PyDial's
+  simulated user after most answers) and then ask for more.
   This is ``bye_rule="strict"``; ``"offered"`` allows bye once anything has been offered, and ``"always"``
   at every turn (looser action sets, under which a learner must find out for itself when to close).
 """
@@ -68,8 +70,8 @@ def check_bye_rule(rule: str) -> str:
 def _bye_allowed(state: Any, belief: Any, rule: str) -> bool:
     if rule == "always":
         return True
-    strict = (state.h_status in ("accepted", "completed", "notfound") or state.last_uact in ("bye", "thankyou")
-              or state.turn >= BYE_ANYWAY_TURN)
+    strict = state.last_uact == "bye" or (not state.requests_pending and (
+        state.h_status in ("accepted", "completed", "notfound") or state.turn >= BYE_ANYWAY_TURN))
     if rule == "offered":
         return strict or bool(belief.offered) or bool(belief.offered_history)
     check_bye_rule(rule)

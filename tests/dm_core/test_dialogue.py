@@ -154,6 +154,10 @@ def test_system_bye_and_turn_limit(towninfo):
         dlg.respond("bye")  # nothing offered yet
     dlg.respond("offer")
     dlg.observe(text="what is the phone number")
+    with pytest.raises(ValueError, match="not allowed"):
+        dlg.respond("bye")  # the phone is owed
+    dlg.respond("inform")
+    dlg.observe(text="thanks")
     assert dlg.respond("bye").ended_by == "system"
     _, turns = _run(towninfo, ["hmm"] * 10, max_turns=4)
     assert len(turns) == 5 and turns[-1].ended_by == "limit" and not turns[-2].ended
@@ -220,3 +224,25 @@ def test_a_state_stored_with_the_plain_integer_generator_state_still_restores(to
     old = dict(dlg.to_dict(), rng=dlg.rng.bit_generator.state)
     restored = Dialogue.from_dict(json.loads(json.dumps(old)), towninfo, RandomPolicy())
     assert restored.rng.random() == dlg.rng.random()
+
+
+def test_thanks_mid_dialogue_does_not_end_it(camrest):
+    """A user who thanks after each inform (PyDial's habit) still gets every slot it asks for."""
+    goal = {"food": "chinese", "area": "centre", "pricerange": "cheap"}
+    asked = ["addr", "phone", "postcode"]
+    dlg = Dialogue(camrest, ExpertPolicy(), rng=np.random.default_rng(0))
+    turns, told = [dlg.start()], {}
+    user = "inform(food=chinese,area=centre,pricerange=cheap)"
+    while not turns[-1].ended and len(turns) < 20:
+        turns.append(dlg.step(acts=[(user, 1.0)]))
+        informs = [a for a in acts.parse(turns[-1].act) if a.type == "inform" and a.value_of("name")]
+        for a in informs:
+            told.update(dict(a.pairs()))
+        missing = [r for r in asked if r not in told]
+        if informs:
+            user = "thankyou()"
+        elif "name" in told:
+            user = f"request({missing[0]})" if missing else "bye()"
+    offered = camrest.db.by_name(told["name"])
+    assert VenueDB.matches(offered, goal) and all(r in told for r in asked)
+    assert turns[-1].ended_by == "user"

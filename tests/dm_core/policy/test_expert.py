@@ -55,9 +55,16 @@ def test_selects_between_two_close_hypotheses():
 
 def test_informs_requested_slots_and_says_bye_when_completed():
     assert _choose(_s(h_status="accepted", requests_pending=True, last_uact="request")) == "inform"
-    assert _choose(_s(h_status="completed", last_uact="thankyou")) == "bye"
+    assert _choose(_s(h_status="completed", last_uact="negate")) == "bye"
     assert _choose(_s(h_status="completed", last_uact="inform")) == "reqmore"
     assert _choose(_s(h_status="supported", last_uact="bye")) == "bye"
+
+
+@pytest.mark.parametrize("uact", ["thankyou", "affirm"])
+@pytest.mark.parametrize("h_status", ["offered", "accepted", "completed"])
+def test_thanks_or_ack_mid_dialogue_is_not_the_end(uact, h_status):
+    assert _choose(_s(h_status=h_status, last_uact=uact)) == "reqmore"
+    assert _choose(_s(h_status="accepted", last_uact=uact, requests_pending=True)) == "inform"
 
 
 def test_notfound_tells_the_user_or_checks_a_doubtful_value():

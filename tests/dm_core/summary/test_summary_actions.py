@@ -83,9 +83,28 @@ def test_bye_waits_for_a_taken_offer_a_goodbye_or_no_match(towninfo, driven):
     b.observe_system_act(OFFER)
     b.update(None, [("null()", 0.9)])
     assert "bye" not in _allowed(b, towninfo)  # offered, but the user has not taken it up
+    b = driven(towninfo, SOUTH_CHINESE)
+    b.observe_system_act(OFFER)
+    b.update(None, [("affirm()", 0.9)])
+    assert "bye" in _allowed(b, towninfo)
+
+
+def test_bye_waits_for_the_requests_to_be_answered(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE)
     b.observe_system_act(OFFER)
     b.update(None, [("request(phone)", 0.9)])
+    assert "bye" not in _allowed(b, towninfo)
+    b.observe_system_act("inform(name=the little wok,addr=somewhere)")
+    b.update(None, [("thankyou()", 0.9)])
+    assert "bye" not in _allowed(b, towninfo)  # the phone is still owed
+    b.observe_system_act(f"inform(name=the little wok,phone={towninfo.db.by_name('the little wok')['phone']})")
+    b.update(None, [("thankyou()", 0.9)])
     assert "bye" in _allowed(b, towninfo)
+
+
+def test_thanks_before_any_offer_does_not_allow_bye(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE[:2] + [("request(area)", [("thankyou()", 0.9)])])
+    assert "bye" not in _allowed(b, towninfo)
 
 
 def test_looser_bye_rules_allow_closing_earlier(towninfo, driven):
