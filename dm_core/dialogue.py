@@ -128,6 +128,7 @@ class Dialogue:
         self.feature_map: FeatureMap = getattr(policy, "feature_map", None) or FeatureMap()
         self.turn_index = -1
         self.appraisal_sum = 0.0
+        self.repeats = 0
         self.last_turn: SystemTurn | None = None
         self.ended = False
         self.ended_by: str | None = None
@@ -185,7 +186,9 @@ class Dialogue:
 
     def _summarise(self) -> SummaryState:
         state = summarise(self.belief, self.domain)
-        return replace(state, appraisal_sum=self.appraisal_sum) if self.appraisal_sum else state
+        if self.appraisal_sum or self.repeats:
+            state = replace(state, appraisal_sum=self.appraisal_sum, repeats=self.repeats)
+        return state
 
     def observe(self, text: str | None = None, asr: Sequence | None = None,
                 acts: Sequence | None = None) -> tuple[SummaryState, np.ndarray]:
@@ -231,6 +234,7 @@ class Dialogue:
     def _speak(self, decision: Decision, state: SummaryState, mask: np.ndarray,
                nbest: list[tuple[str, float]], ended_by: str | None) -> SystemTurn:
         act = master_act(decision.action, self.belief, self.domain)
+        self.repeats = self.repeats + 1 if self.last_turn is not None and act == self.last_turn.act else 0
         self.belief.observe_system_act(act)
         self.turn_index += 1
         if ended_by is None and decision.action == "bye":
@@ -252,7 +256,7 @@ class Dialogue:
         if self._pending is not None:
             raise RuntimeError("cannot save between observe() and respond()")
         return {"version": 1, "domain": self.domain.key, "belief": self.belief.to_dict(),
-                "turn_index": self.turn_index, "appraisal_sum": self.appraisal_sum, "max_turns": self.max_turns, "explore": self.explore,
+                "turn_index": self.turn_index, "appraisal_sum": self.appraisal_sum, "repeats": self.repeats, "max_turns": self.max_turns, "explore": self.explore,
                 "bye_rule": self.bye_rule,
                 "last_turn": self.last_turn.to_dict() if self.last_turn else None,
                 "ended": self.ended, "ended_by": self.ended_by, "rng": _rng_state(self.rng)}
@@ -271,6 +275,7 @@ class Dialogue:
         dlg.belief = HISBelief.from_dict(domain, d["belief"])
         dlg.turn_index = int(d["turn_index"])
         dlg.appraisal_sum = float(d.get("appraisal_sum", 0.0))
+        dlg.repeats = int(d.get("repeats", 0))
         dlg.last_turn = SystemTurn.from_dict(d["last_turn"]) if d.get("last_turn") else None
         dlg.ended, dlg.ended_by = bool(d.get("ended", False)), d.get("ended_by")
         return dlg

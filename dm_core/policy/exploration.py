@@ -1,6 +1,11 @@
 """Action-selection rules over a learner's Q mean and variance (paper §2.6); only allowed actions are picked.
 
-- ``BonusGreedy(beta, beta0)``: argmax Q + β·σ²/(β₀ + σ²), a bonus bounded by β that fades as σ² shrinks;
+- ``BonusGreedy(beta, beta0, min_tries)``: argmax Q + β·σ²/(β₀ + σ²), a bonus bounded by β that fades as σ²
+  shrinks; an allowed action it has chosen fewer than ``min_tries`` times goes first (least tried first).
+  Without that floor the bonus does not reach every action early: a fresh learner's σ² is ≈ 60–90 for
+  every action, far above β₀, so the bonus is ≈ β for all of them and the choice is greedy on the means,
+  while KTD-Q's max over next actions pulls the means of untried actions down (its sigma points overrate
+  the max). One seed never chose ``inform`` in 400 dialogues (issue 11);
 - ``EpsilonGreedy(eps)``: uniform over the allowed actions with probability ε, else greedy;
 - ``Thompson()``: greedy on Q under one posterior draw θ ~ N(θ̂, P) (the learner's ``sample_q``); without a
   sampler, independent draws N(mean, var) per action;
@@ -65,20 +70,37 @@ class Greedy(Exploration):
 
 
 class BonusGreedy(Exploration):
-    """argmax Q + β·σ²/(β₀ + σ²) (Geist & Pietquin's bonus-greedy rule)."""
+    """argmax Q + β·σ²/(β₀ + σ²) (Geist & Pietquin's bonus-greedy rule), after ``min_tries`` of each action."""
 
     kind = "bonus"
 
-    def __init__(self, beta: float = 10.0, beta0: float = 1.0) -> None:
-        if not (beta >= 0 and beta0 > 0):
-            raise ValueError("bonus-greedy needs beta >= 0 and beta0 > 0")
+    def __init__(self, beta: float = 10.0, beta0: float = 1.0, min_tries: int = 3,
+                 tries: list[int] | None = None) -> None:
+        if not (beta >= 0 and beta0 > 0 and min_tries >= 0):
+            raise ValueError("bonus-greedy needs beta >= 0, beta0 > 0 and min_tries >= 0")
         self.beta, self.beta0 = float(beta), float(beta0)
+        self.min_tries = int(min_tries)
+        self.tries = [int(n) for n in tries or ()]
 
     def scores(self, mean, var, rng, sample=None):
         return mean + self.beta * var / (self.beta0 + var)
 
+    def choose(self, mean, var, mask, rng, sample=None):
+        idx, s = super().choose(mean, var, mask, rng, sample)
+        if self.min_tries:
+            if len(self.tries) < len(s):
+                self.tries += [0] * (len(s) - len(self.tries))
+            counts = np.array(self.tries[:len(s)])
+            m = np.asarray(mask, dtype=bool)
+            if counts[m].min() < self.min_tries:
+                least = m & (counts == counts[m].min())
+                idx = argmax_allowed(s, least, rng)
+            self.tries[idx] += 1
+        return idx, s
+
     def to_dict(self) -> dict[str, Any]:
-        return {"kind": self.kind, "beta": self.beta, "beta0": self.beta0}
+        return {"kind": self.kind, "beta": self.beta, "beta0": self.beta0, "min_tries": self.min_tries,
+                "tries": list(self.tries)}
 
 
 class EpsilonGreedy(Exploration):

@@ -1,17 +1,25 @@
 """The linear basis ψ(s) over summary states and the per-action block form φ(s,a) = e_a ⊗ ψ(s) (paper §2.7).
 
-ψ(s), in this order (39 features with the defaults):
+ψ(s), in this order (49 features with the defaults):
 - 1 bias;
 - 9 Gaussian RBFs on (b(h1), b(h2)), centres on the grid ``rbf_centres`` × ``rbf_centres`` (default
   {0, 0.5, 1}²), width ``rbf_sigma`` (default 0.3);
 - 14 one-hot last-uact (``UACT_TYPES``), 4 one-hot p-status, 7 one-hot h-status;
 - 1 requests pending;
-- 3 one-hot turn buckets, split at ``turn_edges`` (default turns 0–2, 3–7, 8+);
+- 6 one-hot turn buckets, split at ``turn_edges`` (default turns 0–1, 2–3, 4–5, 6–8, 9–12, 13+);
+- 4 one-hot counts of the distinct venues offered, split at ``offer_edges`` (default 0, 1, 2, 3+), and
+  3 one-hot counts of the system's repeated acts in a row, split at ``repeat_edges`` (default 0, 1, 2+):
+  without them a learner cannot tell a first offer from the fifth, nor a question from the same question
+  asked again, and cycles through offers (issue 11); empty edges leave a group out;
 - with ``score_feature=True``, 1 more: the dialogue's appraisal sum times ``score_scale``. Shaping with the
   cumulative potential Φ(x) = λ·Σψ (paper §2.12 A) is policy-invariant only when the learner's state x
   includes that score; the shaped optimum is Q*(s,a) − λ·score, which a scaled feature represents exactly
   too. The default scale 0.2 brings a dialogue's typical score (within ±5) to the [−1, 1] range of the other
   features; unscaled, its prior variance dominates and some seeds linger on poor policies (docs/results.md).
+
+``to_dict`` writes ``version`` 2. A dict without ``version`` is a version-1 map (before the offer and repeat
+groups, turns split at 3 and 8 unless it says otherwise) and loads with that layout, so policies saved
+before keep their meaning; an unknown version is refused.
 """
 
 from __future__ import annotations
@@ -23,19 +31,24 @@ import numpy as np
 from dm_core.summary.actions import SUMMARY_ACTIONS
 from dm_core.summary.state import H_STATUSES, P_STATUSES, UACT_TYPES, SummaryState
 
+FEATURE_MAP_VERSION = 2
+
 
 class FeatureMap:
     """ψ(s) of dimension ``n_features``; Q(s,·) = Θ ψ(s) with Θ = θ.reshape(n_actions, n_features)."""
 
     def __init__(self, actions: Sequence[str] = SUMMARY_ACTIONS, rbf_centres: Sequence[float] = (0.0, 0.5, 1.0),
-                 rbf_sigma: float = 0.3, turn_edges: Sequence[int] = (3, 8), score_feature: bool = False,
-                 score_scale: float = 0.2) -> None:
+                 rbf_sigma: float = 0.3, turn_edges: Sequence[int] = (2, 4, 6, 9, 13),
+                 offer_edges: Sequence[int] = (1, 2, 3), repeat_edges: Sequence[int] = (1, 2),
+                 score_feature: bool = False, score_scale: float = 0.2) -> None:
         self.actions = tuple(actions)
         self.score_feature = bool(score_feature)
         self.score_scale = float(score_scale)
         self.rbf_centres = tuple(float(c) for c in rbf_centres)
         self.rbf_sigma = float(rbf_sigma)
         self.turn_edges = tuple(int(t) for t in turn_edges)
+        self.offer_edges = tuple(int(t) for t in offer_edges)
+        self.repeat_edges = tuple(int(t) for t in repeat_edges)
         c = np.array(self.rbf_centres)
         self._cx, self._cy = (g.ravel() for g in np.meshgrid(c, c, indexing="ij"))
         self._uact = {t: i for i, t in enumerate(UACT_TYPES)}
@@ -48,7 +61,9 @@ class FeatureMap:
         self._o_h = self._o_p + len(P_STATUSES)
         self._o_req = self._o_h + len(H_STATUSES)
         self._o_turn = self._o_req + 1
-        self._o_score = self._o_turn + len(self.turn_edges) + 1
+        self._o_offers = self._o_turn + len(self.turn_edges) + 1
+        self._o_repeats = self._o_offers + _group_size(self.offer_edges)
+        self._o_score = self._o_repeats + _group_size(self.repeat_edges)
         self.n_features = self._o_score + int(self.score_feature)
         self.n_actions = len(self.actions)
         self.dim = self.n_actions * self.n_features
@@ -59,8 +74,9 @@ class FeatureMap:
         names = ["bias"] + [f"rbf({x:g},{y:g})" for x, y in zip(self._cx, self._cy)]
         names += [f"uact={t}" for t in UACT_TYPES] + [f"p={t}" for t in P_STATUSES]
         names += [f"h={t}" for t in H_STATUSES] + ["requests_pending"]
-        bounds = (0,) + self.turn_edges
-        names += [f"turn>={b}" for b in bounds]
+        for group, edges in (("turn", self.turn_edges), ("offers", self.offer_edges), ("repeats", self.repeat_edges)):
+            if group == "turn" or edges:
+                names += [f"{group}>={b}" for b in (0,) + edges]
         if self.score_feature:
             names.append("appraisal_sum")
         return names
@@ -84,6 +100,10 @@ class FeatureMap:
         psi[self._o_h + self._h[state.h_status]] = 1.0
         psi[self._o_req] = 1.0 if state.requests_pending else 0.0
         psi[self._o_turn + int(np.searchsorted(self.turn_edges, state.turn, side="right"))] = 1.0
+        if self.offer_edges:
+            psi[self._o_offers + int(np.searchsorted(self.offer_edges, state.offers, side="right"))] = 1.0
+        if self.repeat_edges:
+            psi[self._o_repeats + int(np.searchsorted(self.repeat_edges, state.repeats, side="right"))] = 1.0
         if self.score_feature:
             psi[self._o_score] = state.appraisal_sum * self.score_scale
         return psi
@@ -96,12 +116,24 @@ class FeatureMap:
         return out
 
     def to_dict(self) -> dict[str, Any]:
-        return {"actions": list(self.actions), "rbf_centres": list(self.rbf_centres),
-                "rbf_sigma": self.rbf_sigma, "turn_edges": list(self.turn_edges), "score_feature": self.score_feature,
+        return {"version": FEATURE_MAP_VERSION, "actions": list(self.actions), "rbf_centres": list(self.rbf_centres),
+                "rbf_sigma": self.rbf_sigma, "turn_edges": list(self.turn_edges), "offer_edges": list(self.offer_edges),
+                "repeat_edges": list(self.repeat_edges), "score_feature": self.score_feature,
                 "score_scale": self.score_scale}
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "FeatureMap":
-        return cls(actions=d.get("actions", SUMMARY_ACTIONS), rbf_centres=d.get("rbf_centres", (0.0, 0.5, 1.0)),
-                   rbf_sigma=d.get("rbf_sigma", 0.3), turn_edges=d.get("turn_edges", (3, 8)),
-                   score_feature=bool(d.get("score_feature", False)), score_scale=float(d.get("score_scale", 1.0)))
+        """The map ``to_dict`` wrote; a dict without ``version`` is a version-1 map (module docstring)."""
+        version = d.get("version", 1)
+        if version not in (1, FEATURE_MAP_VERSION):
+            raise ValueError(f"feature map version {version!r} is not known to this code "
+                             f"(it reads versions 1 and {FEATURE_MAP_VERSION})")
+        keys = ("actions", "rbf_centres", "rbf_sigma", "turn_edges", "offer_edges", "repeat_edges", "score_feature")
+        kwargs: dict[str, Any] = {k: d[k] for k in keys if k in d}
+        if version == 1:
+            kwargs.setdefault("turn_edges", (3, 8))
+            kwargs.update(offer_edges=(), repeat_edges=())
+        return cls(**kwargs, score_scale=float(d.get("score_scale", 1.0)))
+
+def _group_size(edges: Sequence[int]) -> int:
+    return len(edges) + 1 if edges else 0

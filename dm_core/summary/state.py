@@ -24,8 +24,10 @@ H_STATUSES = ("initial", "supported", "offered", "accepted", "rejected", "notfou
 
 @dataclass(frozen=True)
 class SummaryState:
-    """b(h1), b(h2), last user act type, p-status, h-status, whether requests are pending, the turn, and the
-    sum of the appraisals the user has given so far in this dialogue (the social score of paper §2.12 A)."""
+    """b(h1), b(h2), last user act type, p-status, h-status, whether requests are pending, the turn, the
+    sum of the appraisals the user has given so far in this dialogue (the social score of paper §2.12 A),
+    how many distinct venues the system has offered, and how many times in a row its last act repeated the
+    act before it (set by the dialogue, which sees the system's acts)."""
 
     top: float
     second: float
@@ -35,6 +37,8 @@ class SummaryState:
     requests_pending: bool = False
     turn: int = 0
     appraisal_sum: float = 0.0
+    offers: int = 0
+    repeats: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """The fields as a flat dict (all scalars; cheaper than ``asdict``'s deep copy, twice a turn)."""
@@ -45,7 +49,8 @@ class SummaryState:
         return cls(top=float(d["top"]), second=float(d["second"]), last_uact=str(d["last_uact"]),
                    p_status=str(d["p_status"]), h_status=str(d["h_status"]),
                    requests_pending=bool(d.get("requests_pending", False)), turn=int(d.get("turn", 0)),
-                   appraisal_sum=float(d.get("appraisal_sum", 0.0)))
+                   appraisal_sum=float(d.get("appraisal_sum", 0.0)), offers=int(d.get("offers", 0)),
+                   repeats=int(d.get("repeats", 0)))
 
 
 def uact_type(user_act: str | None) -> str:
@@ -104,7 +109,7 @@ def summarise(belief: Any, domain: Domain) -> SummaryState:
         second=float(h2.prob) if h2 is not None else 0.0,
         last_uact=uact, p_status=p_status,
         h_status=_h_status(h1, belief, domain, p_status, uact, pending),
-        requests_pending=pending, turn=int(belief.turn),
+        requests_pending=pending, turn=int(belief.turn), offers=len(set(belief.offered_history)),
     )
 
 

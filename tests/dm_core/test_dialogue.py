@@ -246,3 +246,21 @@ def test_thanks_mid_dialogue_does_not_end_it(camrest):
     offered = camrest.db.by_name(told["name"])
     assert VenueDB.matches(offered, goal) and all(r in told for r in asked)
     assert turns[-1].ended_by == "user"
+
+
+def test_repeated_system_acts_are_counted_in_the_state(towninfo):
+    dlg = Dialogue(towninfo, ExpertPolicy(), rng=np.random.default_rng(0))
+    dlg.start()
+    dlg.observe(text="a restaurant please")
+    dlg.respond("request")
+    repeats = []
+    for _ in range(3):
+        state, _ = dlg.observe(text="hmm")
+        repeats.append(state.repeats)
+        dlg.respond("request")
+    assert repeats == [0, 1, 2]
+    back = Dialogue.from_dict(json.loads(json.dumps(dlg.to_dict())), towninfo, ExpertPolicy())
+    assert back.observe(text="hmm")[0].repeats == 3
+    dlg.observe(text="hmm")
+    dlg.respond("confirm")
+    assert dlg.observe(text="hmm")[0].repeats == 0

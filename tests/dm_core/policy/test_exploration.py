@@ -4,6 +4,7 @@ import pytest
 from dm_core.policy.exploration import BonusGreedy, EpsilonGreedy, Greedy, Thompson, make_exploration
 
 RULES = [Greedy(), BonusGreedy(5.0, 1.0), EpsilonGreedy(0.5), Thompson()]
+PURE_BONUS = {"min_tries": 0}
 
 
 @pytest.mark.parametrize("rule", RULES, ids=lambda r: r.kind)
@@ -21,11 +22,11 @@ def test_masked_actions_are_never_picked(rule, rng):
 
 def test_bonus_greedy_adds_a_bounded_variance_bonus(rng):
     mean, var, mask = np.array([0.0, 1.0]), np.array([100.0, 0.0]), np.ones(2, bool)
-    assert BonusGreedy(beta=2.0, beta0=1.0).select(mean, var, mask, rng) == 0
-    assert BonusGreedy(beta=0.5, beta0=1.0).select(mean, var, mask, rng) == 1
-    _, scores = BonusGreedy(beta=2.0, beta0=1.0).choose(mean, var, mask, rng)
+    assert BonusGreedy(beta=2.0, beta0=1.0, **PURE_BONUS).select(mean, var, mask, rng) == 0
+    assert BonusGreedy(beta=0.5, beta0=1.0, **PURE_BONUS).select(mean, var, mask, rng) == 1
+    _, scores = BonusGreedy(beta=2.0, beta0=1.0, **PURE_BONUS).choose(mean, var, mask, rng)
     np.testing.assert_allclose(scores, [2.0 * 100 / 101, 1.0])
-    huge = BonusGreedy(beta=3.0, beta0=0.1).choose(np.zeros(1), np.array([1e12]), np.ones(1, bool), rng)[1]
+    huge = BonusGreedy(beta=3.0, beta0=0.1, **PURE_BONUS).choose(np.zeros(1), np.array([1e12]), np.ones(1, bool), rng)[1]
     assert huge[0] <= 3.0
 
 
@@ -63,7 +64,8 @@ def test_ties_are_broken_at_random(rng):
 
 
 def test_make_exploration_kinds_and_round_trip():
-    for spec in ({"kind": "bonus", "beta": 20.0, "beta0": 0.1}, {"kind": "epsilon", "eps": 0.2},
+    for spec in ({"kind": "bonus", "beta": 20.0, "beta0": 0.1, "min_tries": 2, "tries": [0, 3]},
+                 {"kind": "epsilon", "eps": 0.2},
                  {"kind": "thompson"}, {"kind": "greedy"}):
         rule = make_exploration(spec)
         assert rule.to_dict() == spec and make_exploration(rule.to_dict()).to_dict() == spec
@@ -77,3 +79,40 @@ def test_make_exploration_kinds_and_round_trip():
         BonusGreedy(beta=1.0, beta0=0.0)
     with pytest.raises(ValueError):
         EpsilonGreedy(1.5)
+
+
+def test_bonus_greedy_tries_every_allowed_action_before_trusting_the_means(rng):
+    rule = BonusGreedy(beta=10.0, beta0=1.0, min_tries=2)
+    mean, var = np.array([50.0, 0.0, -20.0, -30.0]), np.full(4, 80.0)
+    mask = np.array([True, True, False, True])
+    picks = [rule.select(mean, var, mask, rng) for _ in range(6)]
+    assert sorted(picks) == [0, 0, 1, 1, 3, 3]
+    assert all(rule.select(mean, var, mask, rng) == 0 for _ in range(20))
+    back = make_exploration(rule.to_dict())
+    assert back.select(mean, var, np.array([False, False, True, True]), rng) == 2  # 2 was never tried
+
+
+@pytest.mark.parametrize("domain_name", ["towninfo", "camrestaurants"])
+def test_a_fresh_learner_tries_every_allowed_action_early(domain_name):
+    """Over seeds, within the first dialogues, KTD-Q with bonus-greedy chooses every action it was offered."""
+    from dm_core.domain import load_domain
+    from dm_core.experiments.conditions import get_condition
+    from dm_core.experiments.runner import make_policy, train
+    from dm_core.summary import SUMMARY_ACTIONS
+
+    domain, cond = load_domain(domain_name), get_condition("baseline")
+    for seed in range(4):
+        policy = make_policy(cond, domain)
+        allowed, chosen = np.zeros(len(SUMMARY_ACTIONS), int), set()
+        choose = policy.choose
+
+        def record(state, mask, rng, explore=True):
+            d = choose(state, mask, rng, explore)
+            allowed[:] += mask
+            chosen.add(d.action)
+            return d
+
+        policy.choose = record
+        train(policy, domain, cond, {"error_rate": 0.15, "nbest": 3}, 8, [seed, 11])
+        offered = {a for a, n in zip(SUMMARY_ACTIONS, allowed) if n >= 3}
+        assert offered <= chosen, (seed, offered - chosen)

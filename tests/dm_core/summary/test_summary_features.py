@@ -14,7 +14,7 @@ def _state(**kw):
 def test_dimensions_follow_the_action_set():
     fm = FeatureMap()
     assert fm.n_actions == len(SUMMARY_ACTIONS)
-    assert 30 <= fm.n_features <= 40
+    assert 40 <= fm.n_features <= 60
     assert fm.dim == fm.n_actions * fm.n_features
     assert len(fm.feature_names) == fm.n_features
     assert fm.features(_state()).shape == (fm.n_features,)
@@ -82,3 +82,35 @@ def test_repeated_states_give_fresh_equal_vectors_and_a_new_state_its_own():
     other = fm.features(_state(top=0.3, turn=9))
     assert not np.array_equal(other, again)
     np.testing.assert_array_equal(fm.features(_state()), FeatureMap().features(_state()))
+
+
+def test_offers_and_repeats_are_seen():
+    fm = FeatureMap()
+    names = fm.feature_names
+    for n, name in [(0, "offers>=0"), (1, "offers>=1"), (2, "offers>=2"), (7, "offers>=3")]:
+        psi = fm.features(_state(offers=n))
+        assert psi[names.index(name)] == 1.0 and sum(psi[i] for i, x in enumerate(names) if x.startswith("offers")) == 1
+    for n, name in [(0, "repeats>=0"), (1, "repeats>=1"), (4, "repeats>=2")]:
+        assert fm.features(_state(repeats=n))[names.index(name)] == 1.0
+    assert not np.array_equal(fm.features(_state(offers=1)), fm.features(_state(offers=3)))
+
+
+def test_turns_are_bucketed_finely():
+    fm = FeatureMap()
+    buckets = {tuple(fm.features(_state(turn=t))) for t in range(16)}
+    assert len(buckets) >= 6
+
+
+def test_a_policy_file_from_before_the_history_features_keeps_its_layout():
+    old = {"actions": list(SUMMARY_ACTIONS), "rbf_centres": [0.0, 0.5, 1.0], "rbf_sigma": 0.3,
+           "turn_edges": [3, 8], "score_feature": False, "score_scale": 0.2}
+    fm = FeatureMap.from_dict(old)
+    assert fm.n_features == 39 and not any(n.startswith(("offers", "repeats")) for n in fm.feature_names)
+    assert fm.features(_state(offers=3, repeats=2)).shape == (39,)
+    new = FeatureMap()
+    assert FeatureMap.from_dict(new.to_dict()).feature_names == new.feature_names
+
+
+def test_an_unknown_feature_map_version_is_refused():
+    with pytest.raises(ValueError, match="feature map"):
+        FeatureMap.from_dict({**FeatureMap().to_dict(), "version": 99})

@@ -88,3 +88,15 @@ def test_state_values_are_in_the_vocabularies(towninfo, driven):
     s = summarise(b, towninfo)
     assert s.p_status in P_STATUSES and s.h_status in H_STATUSES and s.last_uact in UACT_TYPES
     assert SummaryState.from_dict(s.to_dict()) == s
+
+
+def test_offers_count_the_distinct_venues_offered(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE[:2])
+    assert summarise(b, towninfo).offers == 0
+    names = [v["name"] for v in towninfo.db.query({"type": "restaurant", "food": "chinese"})][:2]
+    for name in names + names[:1]:
+        b.observe_system_act(f"inform(name={name},type=restaurant,food=chinese)")
+        b.update(None, [("reqalts()", 0.9)])
+    assert summarise(b, towninfo).offers == 2
+    s = summarise(b, towninfo)
+    assert SummaryState.from_dict(s.to_dict()) == s
