@@ -70,9 +70,9 @@ class SystemTurn:
                    explored=bool(d.get("explored", False)))
 
 
-def _accepts_context(fn: Any) -> bool:
+def _accepts_context(fn: Any, name: str = "context") -> bool:
     try:
-        return "context" in inspect.signature(fn).parameters
+        return name in inspect.signature(fn).parameters
     except (TypeError, ValueError):
         return False
 
@@ -135,6 +135,7 @@ class Dialogue:
         self._pending: dict[str, Any] | None = None
         self._parse_ctx = _accepts_context(getattr(parser, "parse", None))
         self._nbest_ctx = _accepts_context(getattr(parser, "parse_nbest", None))
+        self._nlg_offered = _accepts_context(getattr(nlg, "render", None), "offered")
 
     @property
     def last_act(self) -> str | None:
@@ -234,6 +235,8 @@ class Dialogue:
     def _speak(self, decision: Decision, state: SummaryState, mask: np.ndarray,
                nbest: list[tuple[str, float]], ended_by: str | None) -> SystemTurn:
         act = master_act(decision.action, self.belief, self.domain)
+        offered = {"offered": tuple(self.belief.offered_history)} if self._nlg_offered else {}
+        text = self.nlg.render(act, **offered)
         self.repeats = self.repeats + 1 if self.last_turn is not None and act == self.last_turn.act else 0
         self.belief.observe_system_act(act)
         self.turn_index += 1
@@ -242,7 +245,7 @@ class Dialogue:
         if ended_by is None and self.turn_index >= self.max_turns:
             ended_by = "limit"
         turn = SystemTurn(
-            index=self.turn_index, act=act, text=self.nlg.render(act), action=decision.action,
+            index=self.turn_index, act=act, text=text, action=decision.action,
             action_index=decision.index, state=state, mask=mask, features=self.feature_map.features(state),
             candidates=decision.candidates, belief=[_hypothesis_dict(h) for h in self.belief.hypotheses(BELIEF_TOP_K)],
             user_nbest=list(nbest), ended=ended_by is not None, ended_by=ended_by, explored=decision.explored,

@@ -9,7 +9,7 @@ import numpy as np
 
 from dm_core import acts
 from dm_core.acts import Act
-from dm_core.domain import DONTCARE, Domain
+from dm_core.domain import DONTCARE, Domain, VenueDB
 from dm_core.nlg.phrases import FLAG_VALUES, UNKNOWN_VALUES, Phrases, finish, join_words
 from dm_core.nlg.templates import Chooser, fill, load_templates, shared_templates, usable
 
@@ -55,8 +55,15 @@ class Renderer:
 class NLG(Renderer):
     """Renders canonical system act strings as natural, varied English (first variant when rng is None)."""
 
-    def render(self, act: str) -> str:
-        """Words for a system turn (one or more acts joined by ``|``)."""
+    _offered: tuple[str, ...] = ()
+
+    def render(self, act: str, offered: Sequence[str] = ()) -> str:
+        """Words for a system turn (one or more acts joined by ``|``).
+
+        ``offered``: the venues offered earlier in the dialogue; a no-match inform whose constraints one of
+        them meets means "no other" (after a request for alternatives), and says so instead of "none".
+        """
+        self._offered = tuple(offered)
         parts = [self._act(a) for a in acts.parse(act)]
         return finish(" ".join(p for p in parts if p))
 
@@ -209,9 +216,18 @@ class NLG(Renderer):
         pairs = [(s, v) for s, v in pairs if v.lower() not in UNKNOWN_VALUES]
         if not pairs:
             return self.say("nomatch_empty")
-        np_ = self.phrases.noun_phrase(pairs, self.phrases.entity_of(pairs), negative=True)
+        entity = self.phrases.entity_of(pairs)
         es = self.domain.entity_slot
         changeable = ([s for s, v in pairs if v != DONTCARE and s != es] or [s for s, v in pairs if v != DONTCARE]
                       or [s for s, _ in pairs])
-        return self.say("nomatch", np=np_, slots=self.phrases.labels(changeable, "or", the=False),
-                        slots_the=self.phrases.labels(changeable, "or"))
+        slots = {"slots": self.phrases.labels(changeable, "or", the=False), "slots_the": self.phrases.labels(changeable, "or")}
+        wanted = {s: v for s, v in pairs if v != DONTCARE}
+        others = [n for n in dict.fromkeys(self._offered)
+                  if (v := self.domain.db.by_name(n)) is not None and VenueDB.matches(v, wanted)]
+        if len(others) == 1:
+            return self.say("nomatch_other", name=self.phrases.name(others[0]),
+                            np=self.phrases.noun_phrase(pairs, entity), **slots)
+        if others:
+            return self.say("nomatch_others", names=join_words([self.phrases.name(n) for n in others], "and"),
+                            np=self.phrases.noun_phrase(pairs, entity), entity=entity or "place", **slots)
+        return self.say("nomatch", np=self.phrases.noun_phrase(pairs, entity, negative=True), **slots)

@@ -1,12 +1,15 @@
 """The heuristic summary → master mapping: fill a summary action from h1, the partitions and the database.
 
 - request: the unfilled applicable slot whose values split the matching venues most (largest entropy);
-  the entity slot (TownInfo's ``type``) always first;
+  the entity slot (TownInfo's ``type``) always first; when that slot was the system's last question and
+  the user's answer left some mass on a value, ``confirm(slot=v)`` of the likeliest value instead of the
+  same question again;
 - confreq: ``confreq(<h1's ungrounded values>, <next slot>)`` (implicit confirmation plus a request);
 - confirm: ``confirm(slot=v)`` for h1's ungrounded value with the lowest marginal over the partitions;
 - select: ``select(slot=v1,slot=v2)`` with the values of h1 and h2 for the one slot they differ on;
 - offer: ``inform(name=X, <h1's constraints>)``, X the first matching venue not offered yet (the first
-  matching one if all were), or ``inform(name=none, <constraints>)`` when nothing matches;
+  matching one if all were), or ``inform(name=none, <constraints>)`` when nothing matches; right after
+  the user asked for something else (reqalts) it is offeralt, so the venue just rejected is not offered again;
 - offeralt: the same with a matching venue not offered yet, else ``inform(name=none, ...)``;
 - inform: ``inform(name=X, <requested slot>=<value>, ...)`` about the venue in focus (``none`` when the
   venue lacks the attribute);
@@ -22,6 +25,7 @@ from dm_core import acts
 from dm_core.acts import Act, Item
 from dm_core.domain import DONTCARE, Domain
 from dm_core.summary.actions import SUMMARY_ACTIONS, select_slot
+from dm_core.summary.state import uact_type
 from dm_core.summary.goal import (
     goal_of, matching_mask, pending_requests, split_entropy, top_two, unconfirmed, unfilled_slots,
     venue_in_focus,
@@ -54,9 +58,31 @@ def _marginal(belief: Any, slot: str, value: str) -> float:
     return sum(p for g, _, p in belief.partitions() if g.get(slot) == value)
 
 
-def _request(h: Any, domain: Domain) -> str:
+def _request(h: Any, domain: Domain, belief: Any = None) -> str:
     slot = next_slot(h, domain)
-    return str(Act("request", (Item(slot),))) if slot else "reqmore()"
+    if slot is None:
+        return "reqmore()"
+    heard = _heard_value(belief, slot) if belief is not None and _just_asked(belief, slot) else None
+    if heard is not None:
+        return str(Act("confirm", (Item(slot, heard),)))
+    return str(Act("request", (Item(slot),)))
+
+
+def _just_asked(belief: Any, slot: str) -> bool:
+    try:
+        return any(a.type == "request" and slot in a.bare_slots() for a in acts.parse(belief.last_system_act or ""))
+    except acts.ActParseError:
+        return False
+
+
+def _heard_value(belief: Any, slot: str) -> str | None:
+    """The most probable value of a slot over the partitions (``dontcare`` aside), if any has mass."""
+    mass: dict[str, float] = {}
+    for g, _, p in belief.partitions():
+        v = g.get(slot)
+        if v is not None and v != DONTCARE:
+            mass[v] = mass.get(v, 0.0) + p
+    return max(sorted(mass), key=mass.__getitem__) if mass else None
 
 
 def _confirm(h: Any, belief: Any, domain: Domain) -> str:
@@ -121,7 +147,7 @@ def master_act(action: str, belief: Any, domain: Domain) -> str:
     if action == "reqmore":
         return "reqmore()"
     if action == "request":
-        return _request(h1, domain)
+        return _request(h1, domain, belief)
     if action == "confreq":
         return _confreq(h1, belief, domain)
     if action == "confirm":
@@ -130,4 +156,5 @@ def master_act(action: str, belief: Any, domain: Domain) -> str:
         return _select(h1, h2, belief, domain)
     if action == "inform":
         return _inform(h1, belief, domain)
-    return _offer(h1, belief, domain, alternative=action == "offeralt")
+    asked_alternative = h1 is not None and uact_type(h1.last_user_act) == "reqalts"
+    return _offer(h1, belief, domain, alternative=action == "offeralt" or asked_alternative)

@@ -264,3 +264,13 @@ def test_repeated_system_acts_are_counted_in_the_state(towninfo):
     dlg.observe(text="hmm")
     dlg.respond("confirm")
     assert dlg.observe(text="hmm")[0].repeats == 0
+
+
+def test_something_else_after_the_only_match_is_told_there_is_no_other(towninfo):
+    goal = {"type": "restaurant", "food": "chinese", "pricerange": "cheap", "area": "south"}
+    (only,) = towninfo.db.query(goal)
+    dlg, turns = _run(towninfo, ["I'm looking for a cheap chinese restaurant in the south", "something else"])
+    assert only["name"] in turns[1].act
+    assert only["name"] not in turns[2].act and "name=none" in turns[2].act
+    text = turns[2].text.lower()
+    assert only["name"].lower() in text and ("other" in text or "only" in text)

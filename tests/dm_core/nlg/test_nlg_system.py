@@ -162,3 +162,14 @@ def test_dontcare_is_never_a_word(towninfo, camrest):
             for act in (f"confirm({slot}={DONTCARE})", f"inform(name=none,{slot}={DONTCARE})",
                         f"confreq({slot}={DONTCARE},{domain.system_requestable[-1]})"):
                 assert_clean(nlg.render(act), act)
+
+
+def test_no_other_match_after_an_offer_names_the_one_offered(towninfo):
+    """Asked for something else after the only match, the system says there is no other, not that none exists."""
+    act = "inform(name=none,type=restaurant,area=south,food=chinese,pricerange=cheap)"
+    for rng in _seeds():
+        text = NLG(towninfo, rng).render(act, offered=["the little wok"])
+        assert "little wok" in text.lower() and ("other" in text or "only" in text)
+        assert "couldn't find" not in text and "don't know of" not in text and "isn't" not in text
+        assert_clean(text, act)
+    assert "little wok" not in NLG(towninfo).render(act, offered=["the gardenia"]).lower()

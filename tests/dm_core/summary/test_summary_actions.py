@@ -122,3 +122,4 @@ def test_an_unknown_bye_rule_is_refused(towninfo):
     b = HISBelief(towninfo)
     with pytest.raises(ValueError, match="bye rule"):
         action_mask(summarise(b, towninfo), b, towninfo, "never")
+

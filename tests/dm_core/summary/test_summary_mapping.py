@@ -124,3 +124,29 @@ def test_every_action_maps_to_a_canonical_system_act(towninfo, camrest, driven):
             text = master_act(action, b, domain)
             assert acts.canonical(text) == text
             assert all(a.type in acts.SYSTEM_ACT_TYPES for a in acts.parse(text))
+
+
+def _only_match(domain, driven):
+    """A belief where the user's goal matches exactly one venue, which the system has just offered."""
+    b = driven(domain, SOUTH_CHINESE)
+    (venue,) = domain.db.query({"type": "restaurant", "area": "south", "food": "chinese", "pricerange": "cheap"})
+    b.observe_system_act(master_act("offer", b, domain))
+    return b, venue["name"]
+
+
+def test_asking_for_something_else_after_the_only_match_does_not_reoffer_it(towninfo, driven):
+    b, only = _only_match(towninfo, driven)
+    b.update(None, [("reqalts()", 0.9)])
+    for action in ("offer", "offeralt"):
+        assert _act(master_act(action, b, towninfo)).value_of("name") == "none"
+
+
+def test_a_request_is_not_asked_twice_in_a_row_when_the_answer_is_in_the_belief(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE[:1])
+    slot = _act(master_act("request", b, towninfo)).bare_slots()[0]
+    value, other = towninfo.values(slot)[:2]
+    b.observe_system_act(f"request({slot})")
+    b.update(None, [(f"inform({slot}={value})", 0.05), (f"inform({slot}={other})", 0.02)])
+    assert slot not in b.hypotheses(1)[0].goal
+    again = _act(master_act("request", b, towninfo))
+    assert again.type == "confirm" and again.pairs() == ((slot, value),)
