@@ -17,9 +17,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from dm_core.agent import build_agent  # noqa: E402
 from dm_core.domain import load_domain  # noqa: E402
 from dm_core.experiments.conditions import get_condition  # noqa: E402
-from dm_core.experiments.runner import make_policy, train  # noqa: E402
+from dm_core.experiments.runner import train  # noqa: E402
 from dm_core.summary import SUMMARY_ACTIONS  # noqa: E402
 
 
@@ -32,7 +33,7 @@ def main() -> int:
     domain = load_domain(args.domain)
     for seed in range(args.seeds):
         cond = get_condition("baseline")
-        policy = make_policy(cond, domain)
+        agent = build_agent(cond, domain)
         first: dict[str, int] = {}
         success: list[bool] = []
 
@@ -41,7 +42,7 @@ def main() -> int:
             for a in res.actions:
                 first.setdefault(a, i)
 
-        train(policy, domain, cond, {"error_rate": 0.15, "nbest": 3}, args.dialogues, [seed, 7], on_dialogue=record)
+        train(agent, domain, cond, {"error_rate": 0.15, "nbest": 3}, args.dialogues, [seed, 7], on_dialogue=record)
         print(seed, {a: first.get(a) for a in SUMMARY_ACTIONS}, f"online success {np.mean(success):.2f}", flush=True)
     return 0
 

@@ -97,12 +97,14 @@ def test_a_fresh_learner_tries_every_allowed_action_early(domain_name):
     """Over seeds, within the first dialogues, KTD-Q with bonus-greedy chooses every action it was offered."""
     from dm_core.domain import load_domain
     from dm_core.experiments.conditions import get_condition
-    from dm_core.experiments.runner import make_policy, train
+    from dm_core.agent import build_agent
+    from dm_core.experiments.runner import train
     from dm_core.summary import SUMMARY_ACTIONS
 
     domain, cond = load_domain(domain_name), get_condition("baseline")
     for seed in range(4):
-        policy = make_policy(cond, domain)
+        agent = build_agent(cond, domain)
+        policy = agent.policy
         allowed, chosen = np.zeros(len(SUMMARY_ACTIONS), int), set()
         choose = policy.choose
 
@@ -113,6 +115,6 @@ def test_a_fresh_learner_tries_every_allowed_action_early(domain_name):
             return d
 
         policy.choose = record
-        train(policy, domain, cond, {"error_rate": 0.15, "nbest": 3}, 8, [seed, 11])
+        train(agent, domain, cond, {"error_rate": 0.15, "nbest": 3}, 8, [seed, 11])
         offered = {a for a, n in zip(SUMMARY_ACTIONS, allowed) if n >= 3}
         assert offered <= chosen, (seed, offered - chosen)
