@@ -19,6 +19,8 @@ def publish(study_dir: Path) -> Path:
         shutil.copy2(png, dest / png.name)
     shutil.copy2(study_dir / "summary.md", dest / "summary.md")
     shutil.copy2(study_dir / "study.json", dest / "study.json")
+    if (study_dir / "transfer.md").exists():
+        shutil.copy2(study_dir / "transfer.md", dest / "transfer.md")
     return dest
 
 
