@@ -39,6 +39,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--domain", default="camrestaurants")
     p.add_argument("--source", default="asr", choices=("asr", "transcription", "slu"),
                    help="the user's words: live ASR N-best, transcription, or the call's own SLU N-best")
+    p.add_argument("--tracker", default="his", choices=("his", "focus"),
+                   help="our NLU and HIS belief, or DSTC2's focus baseline on the calls' own SLU")
     p.add_argument("--config", help="a fitted parameter file (--fit writes one; default: BeliefConfig())")
     p.add_argument("--limit", type=int, help="only the first N calls")
     p.add_argument("--folds", type=int, default=1, help="also report the scores of call i in fold i mod N")

@@ -13,7 +13,7 @@ from dm_core.nlu import Parser
 from dm_core.tracking.dstc2 import read_calls
 from dm_core.tracking.fit import cross_validate, load_fitted
 from dm_core.tracking.scoring import Scorer
-from dm_core.tracking.tracker import TurnOutput, track_call
+from dm_core.tracking.tracker import TurnOutput, track_call, track_focus
 
 
 def _challenge_turn(out: TurnOutput) -> dict:
@@ -40,12 +40,15 @@ def run_track(args: argparse.Namespace) -> int:
     sessions = []
     start = time.perf_counter()
     for i, call in enumerate(calls):
-        outputs = track_call(call, domain, parser, args.source, config, asr_power)
+        if getattr(args, "tracker", "his") == "focus":
+            outputs = track_focus(call)
+        else:
+            outputs = track_call(call, domain, parser, args.source, config, asr_power)
         scorers[i % folds].add_call(call, outputs)
         total.add_call(call, outputs)
         if args.output:
             sessions.append({"session-id": call.session_id, "turns": [_challenge_turn(o) for o in outputs]})
-    report = {"calls": len(calls), "source": args.source, "seconds": round(time.perf_counter() - start, 1),
+    report = {"calls": len(calls), "tracker": getattr(args, "tracker", "his"), "source": args.source, "seconds": round(time.perf_counter() - start, 1),
               "config": (config or BeliefConfig()).to_dict(), "asr_power": asr_power, "all": total.report()}
     if folds > 1:
         report["folds"] = [s.report() for s in scorers]

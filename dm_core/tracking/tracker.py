@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Iterable
 
 from dm_core.belief import BeliefConfig, HISBelief
+from dm_core.belief.acts_info import read_user_act
 from dm_core.domain import Domain
 from dm_core.nlu import Parser
 from dm_core.tracking.dstc2 import Call, Turn
@@ -65,4 +66,39 @@ def track_call(call: Call, domain: Domain, parser: Parser, source: str = "asr",
         nbest = user_nbest(turn, source, parser, asr_power)
         belief.update(turn.system_act or None, nbest)
         out.append(describe(belief))
+    return out
+
+
+def track_focus(call: Call) -> list[TurnOutput]:
+    """DSTC2's rule-based "focus" baseline on the call's own SLU N-best: per slot, the turn's mass q(v) of
+    hypotheses informing slot=v moves the belief as b'(v) = (1 - sum q) b(v) + q(v); the joint goal is the
+    most probable value (or no value) of every slot, scored by the product of their probabilities."""
+    belief: dict[str, dict[str, float]] = {s: {} for s in TRACKED}
+    out = []
+    for turn in call.turns:
+        mass: dict[str, dict[str, float]] = {s: {} for s in TRACKED}
+        requested: dict[str, float] = {}
+        for act, score in turn.slu:
+            user = read_user_act(act)
+            for slot, value in dict(user.informs).items():
+                if slot in mass:
+                    mass[slot][value] = mass[slot].get(value, 0.0) + score
+            for slot in user.requests:
+                requested[slot] = requested.get(slot, 0.0) + score
+        joint, p_joint = {}, 1.0
+        for s in TRACKED:
+            q = mass[s]
+            keep = max(0.0, 1.0 - sum(q.values()))
+            b = {v: keep * p for v, p in belief[s].items()}
+            for v, p in q.items():
+                b[v] = b.get(v, 0.0) + p
+            belief[s] = b
+            best = max(b, key=b.__getitem__, default=None)
+            none = max(0.0, 1.0 - sum(b.values()))
+            if best is not None and b[best] > none:
+                joint[s] = best
+                p_joint *= b[best]
+            else:
+                p_joint *= none
+        out.append(TurnOutput({s: dict(b) for s, b in belief.items()}, [(joint, p_joint)], requested))
     return out

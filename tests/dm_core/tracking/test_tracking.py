@@ -174,3 +174,14 @@ def test_goal_changes_are_counted_where_the_user_informs_a_slot_it_had_set(tmp_p
     changes = goal_changes(read_calls(tmp_path), prior=0.1, weight=10.0)
     assert changes == {"inform_none": pytest.approx((1 + 1) / 11, abs=1e-4),
                        "request": pytest.approx((0 + 1) / 11, abs=1e-4)}
+
+
+def test_the_focus_baseline_follows_the_slu_mass(calls_dir):
+    from dm_core.tracking.tracker import track_focus
+
+    a, _ = read_calls(calls_dir)
+    out = track_focus(a)
+    assert out[0].slots["pricerange"] == {"cheap": pytest.approx(0.9)}
+    assert out[1].joint[0][0] == {"pricerange": "cheap", "area": "north"}
+    assert out[1].joint[0][1] == pytest.approx(0.9 * 0.8)
+    assert out[2].requested == {"phone": pytest.approx(0.95)}
