@@ -8,7 +8,8 @@ for a grounded slot, or offering a venue already rejected (with ``patience_on="r
 repeated act counts). How it talks otherwise is its behaviour (``behaviour.py``, named users).
 
 Appraisals: ``respond(act)`` also computes the cues of that act against the user's state just before it;
-call ``appraise(act)`` afterwards (same act) for the noisy polarized rating.
+call ``appraise(act)`` afterwards (same act) for the noisy polarized rating the user gives on this turn
+(with ``delay``, that may be its late rating of the previous act; ``appraisal.py`` lists the noise forms).
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ import numpy as np
 from dm_core.acts import Act, ActParseError, Item, format as format_acts, parse
 from dm_core.domain import DONTCARE, Domain, VenueDB
 from dm_core.simulation.appraisal import (
-    AppraisalConfig, CueContext, add_noise, cue_redundant_request, detect, load_cues, polarize, psi,
+    AppraisalConfig, CueContext, Taste, add_noise, cue_redundant_request, detect, keep_polarity, load_cues, polarize,
+    psi,
 )
 from dm_core.simulation.behaviour import UserBehaviour, get_user
 from dm_core.simulation.goal import NONE_VENUE, Goal, GoalConfig, attr, norm, sample_goal, task_success, venue_named
@@ -84,7 +86,11 @@ class AgendaUser:
         self.behaviour = get_user(behaviour)
         self.config = config or UserConfig()
         self._rng_goal, self._rng_act, self._rng_app = rng.spawn(3)
+        # spawning leaves _rng_app's own draws as they were; these two streams are drawn from only when
+        # delay / disagree are on, so the default appraisals are those of before the noise forms existed
+        self._rng_delay, self._rng_taste = self._rng_app.spawn(2)
         self.cues = load_cues(self.config.appraisal.cue_file)
+        self.taste = Taste.draw(self._rng_taste) if self.config.appraisal.disagree > 0 else None
         self.goal: Goal | None = None
         self.finished = True
 
@@ -119,6 +125,10 @@ class AgendaUser:
         self.system_acts: list[str] = []
         self.last_cues: dict[str, float] = {}
         self.last_psi = 0.0
+        self.last_late = False
+        self.last_source = "task"
+        self._held = 0
+        self._left = False
         self._cue_act: str | None = None
         self.agenda = self._initial_agenda()
         return goal
@@ -194,6 +204,7 @@ class AgendaUser:
         except ActParseError:
             acts = (Act("null"),)
         text = format_acts(acts)
+        self._left = self.finished
         if self.finished:
             self.last_cues, self._cue_act = {}, text
             return "bye()"
@@ -228,8 +239,15 @@ class AgendaUser:
         return out
 
     def appraise(self, system_act: str) -> int:
-        """The rating (+1/−1/0, after noise and coverage) of ``system_act``; call it after ``respond(system_act)``
-        (the cues are those of the user's state before it took the act in). A user who has left rates 0."""
+        """The rating (+1/−1/0, after the noise forms) the user gives on this turn; call it after
+        ``respond(system_act)`` (the cues are those of the user's state before it took the act in).
+
+        It judges ``system_act`` (its task cues, or with probability ``disagree`` the user's taste), flipped and
+        thinned by ``add_noise``; with probability ``delay`` it is held back and given on the next turn instead
+        (``last_late`` tells when the rating given is such a late one). One rating a turn: an on-time rating of
+        this act wins over a late one of the previous act, which is then lost, and so is a late rating of the
+        act the dialogue ends on (the user has gone); a user who has left rates 0. ``last_psi`` is ψ of
+        ``system_act``'s task cues, ``last_source`` what its rating judged ("task" or "taste")."""
         try:
             acts = parse(system_act)
         except ActParseError:
@@ -237,9 +255,22 @@ class AgendaUser:
         text = format_acts(acts)
         if text != self._cue_act:
             self.last_cues, self._cue_act = detect(acts, text, self.context(), self.cues), text
+        noise = self.config.appraisal
         values = self.last_cues
-        self.last_psi = psi(values, self.cues, self.profile.cue_weights, self.config.appraisal.cues)
-        return add_noise(polarize(self.last_psi), self.config.appraisal, self._rng_app)
+        self.last_psi = psi(values, self.cues, self.profile.cue_weights, noise.cues)
+        sign, self.last_source = polarize(self.last_psi), "task"
+        if self.taste is not None and self._rng_taste.random() < noise.disagree and not self._left:
+            sign, self.last_source = keep_polarity(self.taste.rate(acts), noise.cues), "taste"
+        rating = add_noise(sign, noise, self._rng_app)
+        self.last_late = False
+        if noise.delay > 0:
+            late, self._held = self._held, 0
+            if self._rng_delay.random() < noise.delay and rating:
+                self._held = 0 if self.finished else rating  # no later turn: the late rating is lost
+                rating = 0
+            if not rating and late:
+                rating, self.last_late = late, True
+        return rating
 
     def _useless(self, acts: Sequence[Act], text: str, ctx: CueContext) -> bool:
         if text == ctx.last_system_act and ctx.heard_correctly:

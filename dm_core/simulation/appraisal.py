@@ -1,9 +1,15 @@
 """Simulated appraisals: rule-based cues against the user's true goal, summed into a polarized, noisy rating.
 
 ψ_t = Σ_k polarity_k · w_k · c_k(t) over the cue table (``data/cues.json``, weights overridable per profile);
-the rating is sign(ψ_t) ∈ {−1, 0, +1}, flipped with ``p_flip`` and given only on a fraction ``coverage`` of
-turns (unrated turns give 0). ``cues`` keeps both polarities, or only the positive or negative cues
-(the SOCIAL, SOCIAL-POS and SOCIAL-NEG configurations).
+the rating is sign(ψ_t) ∈ {−1, 0, +1}. ``cues`` keeps both polarities, or only the positive or negative cues
+(the SOCIAL, SOCIAL-POS and SOCIAL-NEG configurations). The noise forms (``AppraisalConfig``; docs/simulation.md):
+
+- ``disagree``: on that share of turns the rating judges the system's style (the user's taste for kinds of
+  system move, ``Taste``), not task progress;
+- ``p_flip``: the polarity is flipped;
+- missing ratings: a rating is given only with probability ``coverage`` (``coverage_neg`` for replies the
+  user judges bad, when set: missing not at random); unrated turns give 0;
+- ``delay``: with that probability a rating is given one turn late, credited to the next system turn.
 """
 
 from __future__ import annotations
@@ -11,7 +17,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -33,21 +39,38 @@ class Cue:
     description: str = ""
 
 
+NOISE_KEYS = ("p_flip", "coverage", "coverage_neg", "delay", "disagree")  # the noise forms' knobs, all in [0, 1]
+
+
+def _probability(name: str, value: Any) -> None:
+    """Refuse anything but a real number in [0, 1] (a bool, a string or NaN included)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not 0.0 <= float(value) <= 1.0:
+        raise ValueError(f"appraisal {name} must be a number in [0, 1], not {value!r}")
+
+
 @dataclass
 class AppraisalConfig:
-    """Appraisal noise and filtering: ``p_flip`` (polarity flip), ``coverage`` (fraction of turns rated),
-    ``cues`` ("all", "positive"/"pos", "negative"/"neg") and an optional cue table file."""
+    """Appraisal filtering and noise (module docstring): ``cues`` ("all", "positive"/"pos", "negative"/"neg"),
+    an optional cue table file, and the noise forms ``p_flip``, ``coverage`` (the share of replies rated; the
+    missing ratings), ``coverage_neg`` (the share of replies judged bad that are rated; None: ``coverage``),
+    ``delay`` (the probability a rating comes one turn late) and ``disagree`` (the share of ratings that judge
+    the system's style instead of the task). The defaults are the noiseless oracle."""
 
     p_flip: float = 0.0
     coverage: float = 1.0
     cues: str = "all"
     cue_file: str | None = None
+    delay: float = 0.0
+    disagree: float = 0.0
+    coverage_neg: float | None = None
 
     def __post_init__(self) -> None:
         if self.cues not in _POLARITY_SETS:
             raise ValueError(f"cues must be one of {sorted(_POLARITY_SETS)}, not {self.cues!r}")
-        if not (0.0 <= self.p_flip <= 1.0 and 0.0 <= self.coverage <= 1.0):
-            raise ValueError("p_flip and coverage must be in [0, 1]")
+        for name in NOISE_KEYS:
+            if name != "coverage_neg" or self.coverage_neg is not None:
+                _probability(name, getattr(self, name))
 
 
 @dataclass(frozen=True)
@@ -215,9 +238,45 @@ def polarize(x: float, eps: float = 1e-9) -> int:
 
 
 def add_noise(sign: int, config: AppraisalConfig, rng: np.random.Generator) -> int:
-    """Flip the polarity with ``p_flip``; keep the rating only with probability ``coverage``.
-    Always draws two numbers, so the stream does not depend on the ratings."""
+    """Flip the polarity with ``p_flip``; keep the rating only with probability ``coverage`` (``coverage_neg``
+    when the user judged the reply bad, before any flip, and it is set). Always draws two numbers, so the
+    stream does not depend on the ratings."""
     u_flip, u_cover = rng.random(2)
+    keep = config.coverage if sign >= 0 or config.coverage_neg is None else config.coverage_neg
     if sign and u_flip < config.p_flip:
         sign = -sign
-    return sign if u_cover < config.coverage else 0
+    return sign if u_cover < keep else 0
+
+
+# -- partly task-disagreeing ratings: the user's taste for kinds of system move -----------------------------------
+
+MOVES = ("hello", "request", "confreq", "confirm", "select", "offer", "inform", "reqmore", "bye", "repeat", "null")
+
+
+def move_of(act: Act) -> str:
+    """The kind of system move an act is: its act type, with an inform that names a venue called an offer."""
+    return "offer" if act.type == "inform" and act.value_of("name") is not None else act.type
+
+
+@dataclass(frozen=True)
+class Taste:
+    """One simulated user's liking (−1, 0 or +1) for each kind of system move, whatever it does for the task:
+    e.g. a user who dislikes being asked to confirm, or likes being greeted. Best guess at the style part of
+    real users' judgements (docs/simulation.md, "Partly task-disagreeing ratings")."""
+
+    liking: Mapping[str, int]
+
+    @classmethod
+    def draw(cls, rng: np.random.Generator) -> "Taste":
+        """A taste at random: each kind of move liked or disliked with probability 1/4 each, else indifferent (so
+        that a taste rates about as many replies as the task cues do; docs/simulation.md)."""
+        return cls({m: (-1, 0, 0, 1)[int(x)] for m, x in zip(MOVES, rng.integers(0, 4, size=len(MOVES)))})
+
+    def rate(self, acts: Sequence[Act]) -> int:
+        """The sign of the summed liking of the act's kinds of move (each counted once; unknown kinds 0)."""
+        return polarize(sum(self.liking.get(m, 0) for m in dict.fromkeys(move_of(a) for a in acts)))
+
+
+def keep_polarity(sign: int, polarity: str) -> int:
+    """The rating when the user gives only the polarities ``polarity`` keeps (``cues``), else 0."""
+    return sign if sign in _POLARITY_SETS[polarity] else 0

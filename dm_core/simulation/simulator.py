@@ -18,8 +18,9 @@ from dm_core.simulation.profiles import UserProfile
 
 @dataclass
 class SimReply:
-    """One user turn: the true act, what the system hears (scored N-best), the rating of the system's act
-    (+1/−1/0), and whether the user has ended the dialogue; ``psi`` is the rating before noise."""
+    """One user turn: the true act, what the system hears (scored N-best), the rating the user gives on this turn
+    (+1/−1/0: of the system's act, or when ``late`` of the act before it), and whether the user has ended the
+    dialogue; ``psi`` is ψ of the system's act before noise."""
 
     true_act: str
     nbest: list[tuple[str, float]]
@@ -27,6 +28,7 @@ class SimReply:
     finished: bool
     psi: float = 0.0
     cues: dict[str, float] = field(default_factory=dict)
+    late: bool = False
 
 
 class UserSimulator:
@@ -35,9 +37,10 @@ class UserSimulator:
     ``rng`` is required (a Generator or an int seed); it is split into independent streams for goals,
     user behaviour, appraisal noise and recognition errors, so changing the error rate or the appraisal
     settings leaves the sequence of goals unchanged. Appraisal options come as ``appraisal=AppraisalConfig``
-    or as the keywords ``p_flip``, ``coverage``, ``cues``. ``user`` names the simulated user (its behaviour,
-    ``behaviour.py``), ``error_model`` the channel (``errors.ERROR_MODELS``). A user who hangs up is heard for
-    certain (the line drops): its ``bye()`` bypasses the channel.
+    or as its fields as keywords (``p_flip``, ``coverage``, ``coverage_neg``, ``delay``, ``disagree``, ``cues``).
+    ``user`` names the simulated user (its behaviour, ``behaviour.py``), ``error_model`` the channel
+    (``errors.ERROR_MODELS``). A user who hangs up is heard for certain (the line drops): its ``bye()`` bypasses
+    the channel.
     """
 
     def __init__(self, domain: "Domain | str" = "towninfo", profile: "str | UserProfile" = "average",
@@ -83,7 +86,8 @@ class UserSimulator:
         nbest = [(true, 1.0)] if self.user.hung_up else self.errors.corrupt(true)
         appraisal = self.user.appraise(system_act)
         self.user.note_recognition(nbest[0][0] == true)
-        return SimReply(true, nbest, appraisal, self.user.finished, self.user.last_psi, dict(self.user.last_cues))
+        return SimReply(true, nbest, appraisal, self.user.finished, self.user.last_psi, dict(self.user.last_cues),
+                        self.user.last_late)
 
     def success(self) -> bool:
         """Objective success of the current dialogue from the system acts the user has seen."""
