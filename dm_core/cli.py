@@ -19,6 +19,19 @@ def _lazy(target: str) -> Callable[[argparse.Namespace], int]:
     return run
 
 
+def _add_appraisal_noise(p: argparse.ArgumentParser) -> None:
+    """The simulated user's appraisal noise forms (docs/simulation.md); left out, the ratings are noiseless."""
+    g = p.add_argument_group("appraisal noise (each a probability in [0, 1]; docs/simulation.md)")
+    g.add_argument("--p-flip", type=float, default=None, help="flip a rating's polarity (default 0)")
+    g.add_argument("--coverage", type=float, default=None, help="share of replies rated: missing ratings (default 1)")
+    g.add_argument("--coverage-neg", type=float, default=None,
+                   help="share of replies the user judges bad that are rated (default: --coverage)")
+    g.add_argument("--delay", type=float, default=None,
+                   help="a rating comes one turn late, credited to the next system turn (default 0)")
+    g.add_argument("--disagree", type=float, default=None,
+                   help="share of ratings that judge the system's style (the user's taste), not the task (default 0)")
+
+
 def add_commands(sub: argparse._SubParsersAction) -> None:
     """Register the dm_core commands on a subparsers object."""
     p = sub.add_parser("parse", help="parse utterances into dialogue acts (JSON lines)")
@@ -62,6 +75,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--error-model", default="beta", help="the error model by name: beta (3-best) or dstc2")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true")
+    _add_appraisal_noise(p)
     p.set_defaults(func=_lazy("dm_core.experiments.cli:run_simulate"))
 
     p = sub.add_parser("train", help="train a policy online against the simulated user")
@@ -79,6 +93,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scratch", action="store_true",
                    help="no masks beyond feasibility, bye open, an inapplicable choice wastes the turn")
     p.add_argument("--json", action="store_true")
+    _add_appraisal_noise(p)
     p.set_defaults(func=_lazy("dm_core.experiments.cli:run_train"))
 
     p = sub.add_parser("experiment", help="run a study from a config file (TOML)")

@@ -13,6 +13,7 @@ from dm_core.domain import load_domain
 from dm_core.experiments.conditions import get_condition
 from dm_core.experiments.runner import code_version, evaluate, train
 from dm_core.experiments.stats import mean_ci, proportion_ci
+from dm_core.simulation.appraisal import NOISE_KEYS, AppraisalConfig
 
 
 def _load(policy_arg: str, domain):
@@ -35,12 +36,16 @@ def _summary(results, seconds: float) -> dict:
 def run_simulate(args: argparse.Namespace) -> int:
     domain = load_domain(args.domain)
     policy = _load(args.policy, domain)
+    noise = _noise(args)
     params = {"profile": args.profile, "error_rate": args.error_rate, "nbest": args.nbest, "user": args.user,
-              "error_model": args.error_model}
+              "error_model": args.error_model, **noise}
     t0 = time.perf_counter()
     results = evaluate(policy, domain, params, args.dialogues, [args.seed, 7], max_turns=30)
     out = {"domain": domain.key, "policy": args.policy, "user": args.user, "error_model": args.error_model,
-           "error_rate": args.error_rate, "nbest": args.nbest, "seed": args.seed, **_summary(results, time.perf_counter() - t0)}
+           "error_rate": args.error_rate, "nbest": args.nbest, **noise, "seed": args.seed,
+           **_summary(results, time.perf_counter() - t0),
+           "appraisals_pos_per_dialogue": round(sum(r.appraisals_pos for r in results) / max(len(results), 1), 3),
+           "appraisals_neg_per_dialogue": round(sum(r.appraisals_neg for r in results) / max(len(results), 1), 3)}
     _emit(out, args.json)
     return 0
 
@@ -52,14 +57,15 @@ def run_train(args: argparse.Namespace) -> int:
     cond = get_condition(args.condition, **_action_overrides(args))
     agent = build_agent(cond, domain)
     policy = agent.policy
+    noise = _noise(args)
     params = {"profile": args.profile, "error_rate": args.error_rate, "nbest": args.nbest, "user": args.user,
-              "error_model": args.error_model}
+              "error_model": args.error_model, **noise}
     t0 = time.perf_counter()
     results = train(agent, domain, cond, params, args.dialogues, [args.seed, 11])
     seconds = time.perf_counter() - t0
     meta = {"domain": domain.key, "condition": cond.to_dict(), "dialogues": args.dialogues,
             "error_rate": args.error_rate, "nbest": args.nbest, "profile": args.profile, "user": args.user,
-            "error_model": args.error_model, "seed": args.seed,
+            "error_model": args.error_model, **({"appraisal_noise": noise} if noise else {}), "seed": args.seed,
             "code_version": code_version(), "command": "socialdm train " + _argv(args)}
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     save_policy(policy, args.out, meta=meta)
@@ -96,9 +102,17 @@ def _action_overrides(args: argparse.Namespace) -> dict:
     return out
 
 
+def _noise(args: argparse.Namespace) -> dict:
+    """The appraisal noise options given (``--p-flip``, ``--coverage``, ...), by their user-key names; checked."""
+    noise = {k: getattr(args, k) for k in NOISE_KEYS if getattr(args, k, None) is not None}
+    AppraisalConfig(**noise)
+    return noise
+
+
 def _argv(args: argparse.Namespace) -> str:
     extra = "".join([f" --action-set {args.action_set}" if getattr(args, "action_set", None) else "",
-                     " --scratch" if getattr(args, "scratch", False) else ""])
+                     " --scratch" if getattr(args, "scratch", False) else "",
+                     *(f" --{k.replace('_', '-')} {v}" for k, v in _noise(args).items())])
     return (f"--domain {args.domain} --condition {args.condition} --dialogues {args.dialogues} "
             f"--error-rate {args.error_rate} --nbest {args.nbest} --profile {args.profile} --user {args.user} "
             f"--error-model {args.error_model} --seed {args.seed} "

@@ -6,6 +6,11 @@ every checkpoint against those users too (one ``<unit>.test.<user>.csv`` each; s
 
 ``action_set`` (default ``his``) and ``scratch`` (default false) at the top level choose the summary actions of
 every condition (a condition entry may set its own); both can be grid keys.
+
+The appraisal noise forms (``p_flip``, ``coverage``, ``coverage_neg``, ``delay``, ``disagree``; docs/simulation.md)
+are user keys: in ``[user]``, as grid keys, or in ``points``, a list of settings run one after another instead of
+crossed (``points = [{}, {delay = 0.5}, {disagree = 0.5}]``; crossed with the grid when both are given). Every
+key is checked when the file is read.
 """
 
 from __future__ import annotations
@@ -19,13 +24,17 @@ from pathlib import Path
 from typing import Any
 
 from dm_core.experiments.conditions import Condition, get_condition
+from dm_core.simulation.appraisal import NOISE_KEYS, AppraisalConfig
 from dm_core.simulation.behaviour import get_user
 from dm_core.simulation.errors import DEFAULT_ERROR_MODEL, ERROR_MODELS
 from dm_core.summary import check_action_set, check_bye_rule
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
-USER_KEYS = ("profile", "error_rate", "nbest", "p_flip", "coverage", "user", "error_model")
+USER_KEYS = ("profile", "error_rate", "nbest", "p_flip", "coverage", "coverage_neg", "delay", "disagree", "user",
+             "error_model")
 CONDITION_KEYS = ("action_set", "scratch")  # study-wide settings of every condition (top level or grid)
+LEARNER_KEYS = ("eta", "lam", "beta", "beta0")  # grid keys that go to the learner (Unit.resolved_condition)
+SETTING_KEYS = USER_KEYS + LEARNER_KEYS + CONDITION_KEYS
 
 
 @dataclass(frozen=True)
@@ -66,12 +75,15 @@ class Study:
     conditions: list[Condition] = field(default_factory=list)
     labels: list[str] = field(default_factory=list)
     grid: dict[str, list[Any]] = field(default_factory=dict)
+    points: list[dict[str, Any]] = field(default_factory=list)
     switch: dict[str, Any] | None = None
     source: str = ""
 
     def settings(self) -> list[Setting]:
+        """The grid's combinations, each crossed with every point of ``points`` (when there are any)."""
         keys = list(self.grid)
-        return [Setting(tuple(zip(keys, combo))) for combo in itertools.product(*(self.grid[k] for k in keys))]
+        combos = [tuple(zip(keys, combo)) for combo in itertools.product(*(self.grid[k] for k in keys))]
+        return [Setting(combo + tuple(point.items())) for combo in combos for point in (self.points or [{}])]
 
     def units(self) -> list["Unit"]:
         return [Unit(self, label, cond, setting, self.seed_base + s)
@@ -84,6 +96,8 @@ class Study:
         d.pop("labels")
         if not self.test_users:  # absent, as before there were several users: old run folders still resume
             d.pop("test_users")
+        if not self.points:  # likewise
+            d.pop("points")
         return d
 
 
@@ -133,6 +147,29 @@ def _condition_from(entry: dict[str, Any], defaults: dict[str, Any] | None = Non
     return label, get_condition(base, **entry)
 
 
+def _check_settings(study: Study, path: Path) -> None:
+    """Refuse unknown user, grid and point keys, repeated points, and appraisal noise out of range."""
+    unknown = sorted(set(study.user) - set(USER_KEYS))
+    if unknown:
+        raise ValueError(f"{path}: unknown [user] keys {unknown}; known: {list(USER_KEYS)}")
+    if not all(isinstance(p, dict) for p in study.points):
+        raise ValueError(f"{path}: points must be a list of tables, e.g. points = [{{}}, {{delay = 0.5}}]")
+    for where, keys in [("grid", list(study.grid)), *(("points", list(p)) for p in study.points)]:
+        unknown = sorted(set(keys) - set(SETTING_KEYS))
+        if unknown:
+            raise ValueError(f"{path}: unknown {where} keys {unknown}; known: {list(SETTING_KEYS)}")
+        if where == "points" and set(keys) & set(study.grid):
+            raise ValueError(f"{path}: {sorted(set(keys) & set(study.grid))} are both grid keys and point keys")
+    if len({tuple(sorted(p.items())) for p in study.points}) != len(study.points):
+        raise ValueError(f"{path}: two points are the same setting")
+    for setting in study.settings():
+        params = {**study.user, **{k: v for k, v in setting.values if k in USER_KEYS}}
+        try:
+            AppraisalConfig(**{k: params[k] for k in NOISE_KEYS if params.get(k) is not None})
+        except ValueError as e:
+            raise ValueError(f"{path}: setting {setting.key}: {e}") from None
+
+
 def find_config(name_or_path: str) -> Path:
     """A config file path, or the name of a shipped config (e.g. ``e1``)."""
     p = Path(name_or_path)
@@ -164,6 +201,8 @@ def load_study(name_or_path: str, *, seeds: int | None = None, dialogues: int | 
     study.test_dialogues = test.get("dialogues", study.test_dialogues)
     study.test_users = list(test.get("users", []))
     study.grid = {k: list(v) for k, v in raw.get("grid", {}).items()}
+    study.points = [dict(p) for p in raw.get("points", [])]
+    _check_settings(study, path)
     for name in study.test_users + [study.user.get("user")] + list(study.grid.get("user", [])):
         get_user(name)
     for name in [study.user.get("error_model")] + list(study.grid.get("error_model", [])):

@@ -38,9 +38,11 @@ def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper:
     """Run one dialogue to its end; when ``learn``, feed every completed transition to ``policy.update``.
 
     Transition t is (state t, action t, reward, state t+1): −1 per system turn, +20 more on the terminal
-    one if the dialogue succeeded; the learner sees the shaped reward (the appraisal ψ_t of system act t
-    enters through ``shaper``, and so does the advice a look-ahead-advice shaper adds to the learner's
-    bootstrap). A user who hangs up or says bye makes transition t terminal.
+    one if the dialogue succeeded; the learner sees the shaped reward (the appraisal ψ_t given with the user's
+    reply to system act t enters through ``shaper``, and so does the advice a look-ahead-advice shaper adds to
+    the learner's bootstrap). ψ_t is the rating the user gives on that turn: of act t, or, with the simulated
+    user's ``delay``, its late rating of act t−1, which the learner and the dialogue's appraisal sum then credit
+    to turn t, as a channel without turn ids would. A user who hangs up or says bye makes transition t terminal.
     """
     user.reset()
     if shaper is not None:

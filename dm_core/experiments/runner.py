@@ -25,6 +25,7 @@ from dm_core.experiments.config import Study, Unit
 from dm_core.experiments.episode import EpisodeResult, run_episode
 from dm_core.policy import Policy
 from dm_core.simulation import UserSimulator
+from dm_core.simulation.appraisal import NOISE_KEYS
 from dm_core.simulation.behaviour import DEFAULT_USER
 
 LEARN_FIELDS = ["dialogue", "success", "task_return", "turns", "shaped_return", "appraisals_pos",
@@ -47,10 +48,11 @@ def code_version() -> str:
 
 
 def make_user(domain: Domain, params: dict[str, Any], cues: str, rng: np.random.Generator) -> UserSimulator:
+    """The simulated user of a unit's user parameters (``config.USER_KEYS``); absent noise keys are noiseless."""
+    noise = {k: params[k] for k in NOISE_KEYS if params.get(k) is not None}
     return UserSimulator(domain, profile=params.get("profile", "average"), error_rate=params.get("error_rate", 0.15),
-                         nbest=params.get("nbest", 3), rng=rng, p_flip=params.get("p_flip", 0.0),
-                         coverage=params.get("coverage", 1.0), cues=cues, user=params.get("user"),
-                         error_model=params.get("error_model"))
+                         nbest=params.get("nbest", 3), rng=rng, cues=cues, user=params.get("user"),
+                         error_model=params.get("error_model"), **noise)
 
 
 def evaluate(policy: Policy, domain: Domain, params: dict[str, Any], n: int, rng_entropy: list[int],

@@ -245,8 +245,8 @@ class AgendaUser:
         It judges ``system_act`` (its task cues, or with probability ``disagree`` the user's taste), flipped and
         thinned by ``add_noise``; with probability ``delay`` it is held back and given on the next turn instead
         (``last_late`` tells when the rating given is such a late one). One rating a turn: an on-time rating of
-        this act wins over a late one of the previous act, which is then lost, and so is a late rating of the
-        act the dialogue ends on (the user has gone); a user who has left rates 0. ``last_psi`` is ψ of
+        this act wins over a late one of the previous act, which is then lost, and so is a rating still held back
+        when the user leaves (says bye or hangs up); a user who has left rates 0. ``last_psi`` is ψ of
         ``system_act``'s task cues, ``last_source`` what its rating judged ("task" or "taste")."""
         try:
             acts = parse(system_act)

@@ -27,3 +27,22 @@ def test_train_records_the_user_and_error_model(tmp_path, capsys):
 def test_an_unknown_user_is_refused():
     with pytest.raises(KeyError, match="unknown simulated user"):
         main(["simulate", "--dialogues", "1", "--user", "nobody"])
+
+
+def test_train_and_simulate_take_the_appraisal_noise_forms(tmp_path, capsys):
+    path = tmp_path / "p.json"
+    assert main(["train", "--condition", "social", "--dialogues", "2", "--delay", "1", "--disagree", "0.5",
+                 "--coverage-neg", "0.9", "--out", str(path), "--json"]) == 0
+    meta = json.loads(path.read_text())["meta"]
+    assert meta["appraisal_noise"] == {"coverage_neg": 0.9, "delay": 1.0, "disagree": 0.5}
+    assert "--coverage-neg 0.9 --delay 1.0 --disagree 0.5" in meta["command"]
+    capsys.readouterr()
+
+    def simulate(*extra):
+        assert main(["simulate", "--dialogues", "5", "--json", *extra]) == 0
+        return json.loads(capsys.readouterr().out)
+    assert "delay" not in simulate()
+    silent = simulate("--coverage", "0")
+    assert silent["coverage"] == 0.0 and silent["appraisals_pos_per_dialogue"] == silent["appraisals_neg_per_dialogue"] == 0
+    with pytest.raises(ValueError, match=r"appraisal delay must be a number in \[0, 1\]"):
+        main(["simulate", "--dialogues", "1", "--delay", "2"])
