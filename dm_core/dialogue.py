@@ -53,7 +53,8 @@ class SystemTurn:
         """JSON-safe form (arrays as lists)."""
         return {"index": self.index, "act": self.act, "text": self.text, "action": self.action,
                 "action_index": self.action_index, "state": self.state.to_dict(),
-                "mask": [bool(x) for x in self.mask], "features": [float(x) for x in self.features],
+                "mask": np.asarray(self.mask, dtype=bool).tolist(),
+                "features": np.asarray(self.features, dtype=float).tolist(),
                 "candidates": [dict(c) for c in self.candidates], "belief": [dict(b) for b in self.belief],
                 "user_nbest": [[a, float(p)] for a, p in self.user_nbest], "ended": self.ended,
                 "ended_by": self.ended_by, "explored": self.explored}

@@ -358,13 +358,14 @@ class HISBelief:
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-safe dict of the whole state."""
-        slots = self.space.slots
+        slots, states = self.space.slots, grounding.STATES
         return {
             "version": 1, "domain": self.domain.name, "config": self.config.to_dict(),
             "partitions": self.parts.to_dict(),
-            "hypotheses": [{"partition": int(p), "mass": float(m), "last_user_act": str(u),
-                            "grounding": {s: grounding.STATES[int(x)] for s, x in zip(slots, h) if x}}
-                           for p, m, u, h in zip(self._part, self._mass, self._uact, self._hist)],
+            "hypotheses": [{"partition": p, "mass": m, "last_user_act": str(u),
+                            "grounding": {s: states[x] for s, x in zip(slots, h) if x}}
+                           for p, m, u, h in zip(self._part.tolist(), self._mass.tolist(), self._uact.tolist(),
+                                                 self._hist.tolist())],
             "requested": dict(self.requested), "offered": self.offered,
             "offered_history": list(self.offered_history), "informed": sorted(self.informed),
             "turn": self.turn, "last_system_act": self.last_system_act,

@@ -135,10 +135,18 @@ class PartitionSet:
 
     def groups_without(self, s: int) -> np.ndarray:
         """Group index of every partition: partitions in one group differ only in slot s."""
+        # Each row's bytes without slot s as one opaque value: a 1-d unique, much cheaper than np.unique(axis=0).
+        # Only which partitions share a group matters to the callers (``bincount`` adds each group's members
+        # in partition order whatever the group's number), not how the groups are numbered.
         cols = self.space.columns(s)
-        others = np.concatenate([np.delete(self.fixed, s, axis=1).astype(np.int64),
-                                 np.delete(self.excl, np.arange(cols.start, cols.stop), axis=1)], axis=1)
-        return np.unique(others, axis=0, return_inverse=True)[1].ravel()
+        fixed = np.delete(self.fixed, s, axis=1)
+        excl = np.delete(self.excl, np.arange(cols.start, cols.stop), axis=1)
+        rows = np.concatenate([fixed.view(np.uint8).reshape(len(self), fixed.shape[1] * fixed.itemsize),
+                               excl.view(np.uint8)], axis=1)
+        if rows.shape[1] == 0:
+            return np.zeros(len(self), dtype=np.int64)
+        keys = np.ascontiguousarray(rows).view(np.dtype((np.void, rows.shape[1]))).ravel()
+        return np.unique(keys, return_inverse=True)[1].ravel()
 
     def allowed_types(self, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
         """Boolean (rows x types+dontcare): the entity types each partition still allows."""
@@ -276,12 +284,25 @@ class PartitionSet:
 
     def to_dict(self) -> dict:
         node, parent = self._compact_tree()
-        leaves = []
-        for i in range(len(self)):
-            goal, excluded = self.describe(i)
-            leaves.append({"goal": goal, "excluded": {s: sorted(v) for s, v in excluded.items()},
-                           "node": int(node[i])})
+        leaves = [{"goal": goal, "excluded": excluded, "node": n}
+                  for (goal, excluded), n in zip(self._describe_all(), node.tolist())]
         return {"leaves": leaves, "parent": parent.tolist()}
+
+    def _describe_all(self) -> list[tuple[dict[str, str], dict[str, list[str]]]]:
+        """Every partition as ``describe`` gives it, the excluded values as sorted lists, in one pass."""
+        sp = self.space
+        slots, values, column_value = sp.slots, sp.values, sp.column_value
+        fixed = self.fixed.tolist()
+        out = [({slots[s]: values[s][f] for s, f in enumerate(row) if f >= 0}, {}) for row in fixed]
+        open_cols = self.excl & (self.fixed[:, sp.column_slot] < 0)
+        rows, cols = np.nonzero(open_cols)
+        col_slot = sp.column_slot.tolist()
+        for i, c in zip(rows.tolist(), cols.tolist()):
+            out[i][1].setdefault(slots[col_slot[c]], []).append(column_value[c])
+        for _, excluded in out:
+            for vals in excluded.values():
+                vals.sort()
+        return out
 
     @classmethod
     def from_dict(cls, space: SlotSpace, d: dict) -> "PartitionSet":
