@@ -22,16 +22,22 @@ def learn(svc: TrialService, s: Session, sess: SessionRecord, info: ConditionInf
           cond: LockedCondition | None = None) -> float | None:
     """Complete transition k (system turn k's state and action) and give it to the condition's learner.
 
-    Reads only the few columns of the session's earlier turns that the shaper replays; returns the task
-    reward given to turn k (None if it has no transition). A fitted potential is fitted only when the transition
-    is logged (not frozen), so every worker replaying the log reaches the same potential.
+    Reads only the few columns of the session's earlier turns that the shaper replays (turn k alone when nothing
+    is replayed: no shaping, or a fitted potential); returns the task reward given to turn k (None if it has no
+    transition). A fitted potential is fitted only when the transition is logged (not frozen), so every worker
+    replaying the log reaches the same potential.
     """
     if k < 0:
         return None
-    rows = repo.turn_history(s, sess.id, k)
-    if len(rows) <= k:
+    # whether a shaper replays the earlier transitions depends on the condition's settings alone, not on its state
+    replays = not (rt.shaper is not None and rt.shaper.fitted) and engine.make_shaper(info.config, rt.policy) is not None
+    if replays:
+        rows = repo.turn_history(s, sess.id, k)
+        start = rows[k] if len(rows) > k else None
+    else:
+        rows, start = None, repo.turn_step(s, sess.id, k)
+    if start is None:
         return None
-    start = rows[k]
     if start.features is None or start.action_index is None:
         return None
     if appraisal is ...:
@@ -47,7 +53,7 @@ def learn(svc: TrialService, s: Session, sess: SessionRecord, info: ConditionInf
     logs = cond is not None and not cond.frozen
     if logs:  # shape on the condition's learning state at the log's head, which this transition then extends
         svc.learning.sync(s, rt, cond.head_seq)
-    shaped = _shape(info, rt, rows, k, reward, appraisal, next_features, terminal, next_action, learn=logs)
+    shaped = _shape(info, rt, rows, start, k, reward, appraisal, next_features, terminal, next_action, learn=logs)
     values: dict[str, Any] = {"reward": reward, "shaped_reward": shaped.reward if _finite(shaped.reward) else None,
                               "appraisal": appraisal}
     if shaped.potential is not None:
@@ -90,11 +96,11 @@ def finalize(svc: TrialService, s: Session, sess: SessionRecord, info: Condition
     svc.metrics.ended.labels(info.config.name, "success" if success else "failure").inc()
 
 
-def _shape(info: ConditionInfo, rt: Runtime, rows: Any, k: int, reward: float, appraisal: int | None,
+def _shape(info: ConditionInfo, rt: Runtime, rows: Any, start: Any, k: int, reward: float, appraisal: int | None,
            next_features: Any, terminal: bool, next_action: int | None, learn: bool) -> engine.Shaped:
-    """Transition k's shaping: with the condition's fitted potential (B, C), the session resumed at the potential
-    its turn k was entered with; otherwise with a fresh shaper that replays the session's earlier transitions."""
-    start = rows[k]
+    """Transition k's shaping (``start`` is turn k): with the condition's fitted potential (B, C), the session
+    resumed at the potential its turn k was entered with; otherwise with a fresh shaper that replays the session's
+    earlier transitions ``rows`` (turns 0..k; None when the condition has no shaping)."""
     if rt.shaper is not None and rt.shaper.fitted:
         return engine.shape_fitted(rt.shaper, start.potential, reward, appraisal, start.features, next_features,
                                    terminal, start.action_index, next_action, learn)

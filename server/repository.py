@@ -50,6 +50,8 @@ _TURN_EXISTS = select(_T.id).where(_T.session_id == _SID, _T["index"] == _IDX)
 _TURN_OUTCOMES = select(_T["index"], _T.system_act, _T.reward).where(_T.session_id == _SID).order_by(_T["index"])
 _TURN_HISTORY = (select(_T["index"], _T.features, _T.action_index, _T.reward, _T.appraisal, _T.potential)
                  .where(_T.session_id == _SID, _T["index"] <= _IDX).order_by(_T["index"]))
+_TURN_STEP = (select(_T["index"], _T.features, _T.action_index, _T.reward, _T.appraisal, _T.potential)
+              .where(_T.session_id == _SID, _T["index"] == _IDX))
 _INSERT_TURN = insert(Turn.__table__)
 _SET_OUTCOME = update(Turn.__table__).where(_T.session_id == bindparam("sid_"), _T["index"] == bindparam("idx_"))
 _APPRAISAL_BY_FEEDBACK = select(_A.turn_index, _A.value, _A.late).where(_A.session_id == _SID,
@@ -267,6 +269,11 @@ def turn_history(s: Session, session_id: str, upto: int) -> Sequence[Any]:
     """Turns 0..upto of a session with only what a transition and the shaper need (no belief, no candidates): the
     state's features, action, task reward, counted appraisal and entered potential."""
     return s.execute(_TURN_HISTORY, {"sid": session_id, "idx": upto}).all()
+
+
+def turn_step(s: Session, session_id: str, index: int) -> Any | None:
+    """Turn ``index`` alone with the columns of ``turn_history`` (what a transition needs without a replay), or None."""
+    return s.execute(_TURN_STEP, {"sid": session_id, "idx": index}).first()
 
 
 def set_turn_outcome(s: Session, session_id: str, index: int, values: dict[str, Any]) -> None:

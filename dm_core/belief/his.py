@@ -359,13 +359,16 @@ class HISBelief:
     def to_dict(self) -> dict[str, Any]:
         """A JSON-safe dict of the whole state."""
         slots, states = self.space.slots, grounding.STATES
+        grounded: list[dict[str, str]] = [{} for _ in range(len(self._part))]
+        rows, cols = np.nonzero(self._hist)  # row by row, each row's slots in order; state 0 is left out
+        for i, c, x in zip(rows.tolist(), cols.tolist(), self._hist[rows, cols].tolist()):
+            grounded[i][slots[c]] = states[x]
         return {
             "version": 1, "domain": self.domain.name, "config": self.config.to_dict(),
             "partitions": self.parts.to_dict(),
-            "hypotheses": [{"partition": p, "mass": m, "last_user_act": str(u),
-                            "grounding": {s: states[x] for s, x in zip(slots, h) if x}}
-                           for p, m, u, h in zip(self._part.tolist(), self._mass.tolist(), self._uact.tolist(),
-                                                 self._hist.tolist())],
+            "hypotheses": [{"partition": p, "mass": m, "last_user_act": str(u), "grounding": g}
+                           for p, m, u, g in zip(self._part.tolist(), self._mass.tolist(), self._uact.tolist(),
+                                                 grounded)],
             "requested": dict(self.requested), "offered": self.offered,
             "offered_history": list(self.offered_history), "informed": sorted(self.informed),
             "turn": self.turn, "last_system_act": self.last_system_act,
