@@ -5,9 +5,10 @@ simulated dialogues through ``dm_core.experiments.runner.train``, then runs ``--
 dialogues with the trained policy (``runner.evaluate``). Prints the median rate over ``--repeats`` runs (the
 training rate also on process CPU time, steadier on a shared machine), the machine, and a fingerprint of
 every dialogue's result row and action sequence, so a speed-up can be checked to leave the dialogues
-unchanged. Target (issue 3): ≥ 50 training dialogues/s on one core.
+unchanged. ``--action-set`` trains on another registered set of summary actions (``pydial``; default ``his``).
+Target (issue 3): ≥ 50 training dialogues/s on one core.
 
-    OMP_NUM_THREADS=1 .venv/bin/python bench/train_speed.py [--dialogues 150] [--repeats 3] [--seed 0]
+    OMP_NUM_THREADS=1 .venv/bin/python bench/train_speed.py [--dialogues 150] [--repeats 3] [--seed 0] [--action-set his]
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import hashlib
 import os
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -32,10 +34,12 @@ from machine import describe  # noqa: E402
 USER = {"error_rate": 0.15, "nbest": 3}
 
 
-def run_once(domain_name: str, dialogues: int, seed: int) -> tuple[float, float, float, int, str]:
+def run_once(domain_name: str, dialogues: int, seed: int, action_set: str = "his") -> tuple[float, float, float, int, str]:
     """(training dialogues/s wall, the same on CPU time, greedy dialogues/s, training turns, fingerprint)."""
     domain = load_domain(domain_name)
     cond = get_condition("baseline")
+    if action_set != cond.action_set:
+        cond = replace(cond, action_set=action_set)
     agent = build_agent(cond, domain)
     policy = agent.policy
     t0, c0 = time.perf_counter(), time.process_time()
@@ -57,12 +61,14 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--domains", nargs="+", default=["towninfo", "camrestaurants"])
+    ap.add_argument("--action-set", default="his", help="the registered summary action set (his, pydial)")
     args = ap.parse_args()
     print(f"machine: {describe()}")
-    print(f"KTD-Q baseline, error 15%, 3-best, {args.dialogues} dialogues, median of {args.repeats}")
+    print(f"KTD-Q baseline, action set {args.action_set}, error 15%, 3-best, {args.dialogues} dialogues, "
+          f"median of {args.repeats}")
     print(f"{'domain':15} {'train dlg/s':>11} {'(cpu)':>6} {'ms/turn':>8} {'greedy dlg/s':>12}  fingerprint")
     for name in args.domains:
-        runs = [run_once(name, args.dialogues, args.seed) for _ in range(args.repeats)]
+        runs = [run_once(name, args.dialogues, args.seed, args.action_set) for _ in range(args.repeats)]
         train_rate, cpu_rate, test_rate = (float(np.median([r[i] for r in runs])) for i in range(3))
         turns = runs[0][3]
         prints = sorted({r[4] for r in runs})

@@ -71,7 +71,22 @@ class SystemTurn:
                    explored=bool(d.get("explored", False)))
 
 
+_ACCEPTS: dict[tuple[Any, str], bool] = {}
+
+
 def _accepts_context(fn: Any, name: str = "context") -> bool:
+    """Whether ``fn`` takes a parameter ``name`` (cached per underlying function: a signature does not change)."""
+    key = (getattr(fn, "__func__", fn), name)
+    try:
+        found = _ACCEPTS.get(key)
+    except TypeError:  # an unhashable callable
+        return _signature_has(fn, name)
+    if found is None:
+        found = _ACCEPTS[key] = _signature_has(fn, name)
+    return found
+
+
+def _signature_has(fn: Any, name: str) -> bool:
     try:
         return name in inspect.signature(fn).parameters
     except (TypeError, ValueError):

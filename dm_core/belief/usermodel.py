@@ -40,7 +40,7 @@ class ActTypeModel:
     and optionally the goal-change probability per system act type."""
 
     def __init__(self, path: str | Path | None = None) -> None:
-        f = Path(path or DEFAULT_TABLE).resolve()
+        f = Path(path).resolve() if path else DEFAULT_TABLE  # the default is resolved already
         mtime = f.stat().st_mtime_ns
         self.rows: dict[str, dict[str, float]] = _read_table(str(f), mtime)
         self.changes: dict[str, float] = _read_goal_change(str(f), mtime)

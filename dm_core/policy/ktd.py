@@ -194,9 +194,16 @@ class KalmanTD:
         out[:end] = psi @ chol[a * k:end, :end]
         return out
 
-    def _images(self, chol: np.ndarray, psi: np.ndarray) -> np.ndarray:
-        """Lᵀφ(s,b) for every action b, as an (A, p) array."""
-        return psi @ chol.reshape(self.n_actions, self.n_features, self.dim)
+    def _images(self, chol: np.ndarray, psi: np.ndarray, actions: np.ndarray | None = None) -> np.ndarray:
+        """Lᵀφ(s,b) for every action b (or each of ``actions``), as an (A, p) array, block by block as
+        ``_block_image``: the same values as ``psi @ L.reshape(A, F, p)`` without the products over L's zeros."""
+        k = self.n_features
+        rows = range(self.n_actions) if actions is None else np.asarray(actions).tolist()
+        out = np.zeros((len(rows), self.dim))
+        for i, a in enumerate(rows):
+            end = (a + 1) * k
+            out[i, :end] = psi @ chol[a * k:end, :end]
+        return out
 
     def q_values(self, psi: Any) -> tuple[np.ndarray, np.ndarray]:
         """Posterior mean Θψ and variance φ(s,a)ᵀPφ(s,a) of Q(s,·) for every action."""
@@ -348,7 +355,7 @@ class KTDQ(KalmanTD):
             return self._linear_step(chol, reward, q_sa - g * (float(theta[b] @ xn) + offset[b]),
                                      u - g * self._block_image(chol, xn, b))
         with np.errstate(all="ignore"):
-            v = self._images(chol, xn)[allowed]
+            v = self._images(chol, xn, allowed)
             q_next = theta[allowed] @ xn
             if next_advice is not None:
                 q_next = q_next + offset[allowed]

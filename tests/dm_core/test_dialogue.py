@@ -290,3 +290,22 @@ def test_pydial_set_closes_on_a_goodbye_its_method_does_not_see(camrest):
     turn = dlg.step(acts=[("reqalts()", 0.45), ("bye()", 0.3), ("thankyou()|bye()", 0.25)])
     assert turn.ended and turn.ended_by == "user"
     assert turn.action == "bye" and turn.act == "bye()"
+
+
+def test_the_cached_signature_check_answers_as_inspect_does():
+    from dm_core.dialogue import _accepts_context, _signature_has
+    from dm_core.nlg import NLG
+    from dm_core.nlu import Parser
+
+    class Plain:
+        def parse(self, text):
+            return [(text, 1.0)]
+
+    def free(text, context=None):
+        return []
+
+    cases = [(Parser.parse, "context"), (Plain().parse, "context"), (free, "context"), (NLG.render, "offered"),
+             (Plain.parse, "offered"), (print, "context"), (len, "context"), (None, "context"), (lambda context: 0, "context")]
+    for fn, name in cases:
+        assert _accepts_context(fn, name) == _signature_has(fn, name)
+        assert _accepts_context(fn, name) == _signature_has(fn, name)  # the second answer comes from the cache

@@ -133,6 +133,21 @@ def test_blocked_cholesky_downdate_agrees_with_a_fresh_factorisation(rng, p, col
 
 # ---- known answers ---------------------------------------------------------------------------------------
 
+@pytest.mark.parametrize("n_actions,n_features", [(10, 49), (16, 49), (33, 67), (3, 5)])
+def test_images_block_by_block_equal_the_full_product_bit_for_bit(rng, n_actions, n_features):
+    """Skipping the products over L's zeros leaves every image as the full product makes it, signs of zeros too."""
+    learner = KTDQ(n_actions, n_features)
+    p = learner.dim
+    for _ in range(12):
+        chol = np.tril(rng.standard_normal((p, p)))
+        psi = rng.standard_normal(n_features) * (rng.random(n_features) < 0.6)
+        full = psi @ chol.reshape(n_actions, n_features, p)
+        assert np.array_equal(learner._images(chol, psi), full)
+        assert np.array_equal(np.signbit(learner._images(chol, psi)), np.signbit(full))
+        some = np.flatnonzero(rng.random(n_actions) < 0.4)
+        assert np.array_equal(learner._images(chol, psi, some), full[some])
+
+
 def test_ktdsarsa_is_exact_bayesian_least_squares(rng):
     n_actions, k, gamma, prior_var, noise = 2, 3, 0.7, 4.0, 0.5
     learner = KTDSARSA(n_actions, k, KTDConfig(gamma=gamma, prior_var=prior_var, obs_noise=noise))
