@@ -8,7 +8,8 @@ text pipeline, and it posts its thumbs up/down when it has one. The same clients
 
 ``--in-process sqlite:////tmp/x.sqlite3`` (a fresh database) runs the same participants against a
 ``TrialService`` in this process, with no HTTP: the latencies are of ``take_turn`` itself and ``service_cpu`` is
-the CPU time of the calling threads in the service's calls per turn, to set against ``--server-pid``'s figure.
+the CPU time of the calling threads in the service's calls per turn, to set against ``--server-pid``'s figure;
+``process_cpu`` is this process's CPU time per turn over the run (the simulated participants included).
 
 Run: ``.venv/bin/python bench/load.py --url http://127.0.0.1:8000 --clients 8 --dialogues 160``
 (``--pause 1`` for participants who think about a second between turns; ``--server-pid PID`` adds the server
@@ -244,13 +245,16 @@ def main(argv: list[str] | None = None) -> dict:
         counts[k] = participant(transport(), domain, per, k, args.pause, deadline, tally)
 
     cpu0 = cpu_seconds(args.server_pid) if args.server_pid else None
+    proc0 = time.process_time()
     wall = run([threading.Thread(target=client, args=(k,)) for k in range(args.clients)])
+    proc = time.process_time() - proc0
     out = {"clients": args.clients, "pause_s": args.pause, "dialogues": tally.dialogues,
            "turns": summary(tally, wall), "in_process": service is not None}
     out["turns_per_s"] = out["turns"]["per_s"]
     if service is not None and tally.latency:
         out["service_cpu"] = {"seconds": round(sum(service_cpu), 2),
                               "ms_per_turn": round(1000 * sum(service_cpu) / len(tally.latency), 2)}
+        out["process_cpu"] = {"seconds": round(proc, 2), "ms_per_turn": round(1000 * proc / len(tally.latency), 2)}
         service.db.dispose()
     if cpu0 is not None and tally.latency:
         cpu = cpu_seconds(args.server_pid) - cpu0

@@ -137,6 +137,8 @@ def chol_downdate(chol: np.ndarray, w: np.ndarray, rest: float, col_block: int =
 
 
 _STRICT_LOWER: dict[int, np.ndarray] = {}
+# Above this many parameters (the pydial set's 2211, not the his set's 490) the images are taken block by block.
+_BLOCKWISE_DIM = 1024
 
 
 def _strict_lower(n: int) -> np.ndarray:
@@ -195,8 +197,16 @@ class KalmanTD:
         return out
 
     def _images(self, chol: np.ndarray, psi: np.ndarray, actions: np.ndarray | None = None) -> np.ndarray:
-        """Lᵀφ(s,b) for every action b (or each of ``actions``), as an (A, p) array, block by block as
-        ``_block_image``: the same values as ``psi @ L.reshape(A, F, p)`` without the products over L's zeros."""
+        """Lᵀφ(s,b) for every action b (or each of ``actions``), as an (A, p) array. Past ``_BLOCKWISE_DIM``
+        parameters block by block (``_block_images``), which skips the products over L's zeros and the actions not
+        asked for; below it one stacked product, which costs less than a Python loop. Both give the same bits."""
+        if self.dim > _BLOCKWISE_DIM:
+            return self._block_images(chol, psi, actions)
+        out = psi @ chol.reshape(self.n_actions, self.n_features, self.dim)
+        return out if actions is None else out[actions]
+
+    def _block_images(self, chol: np.ndarray, psi: np.ndarray, actions: np.ndarray | None = None) -> np.ndarray:
+        """``_images`` block by block as ``_block_image``: the same values as ``psi @ L.reshape(A, F, p)``."""
         k = self.n_features
         rows = range(self.n_actions) if actions is None else np.asarray(actions).tolist()
         out = np.zeros((len(rows), self.dim))

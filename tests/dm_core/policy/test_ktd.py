@@ -142,10 +142,11 @@ def test_images_block_by_block_equal_the_full_product_bit_for_bit(rng, n_actions
         chol = np.tril(rng.standard_normal((p, p)))
         psi = rng.standard_normal(n_features) * (rng.random(n_features) < 0.6)
         full = psi @ chol.reshape(n_actions, n_features, p)
-        assert np.array_equal(learner._images(chol, psi), full)
-        assert np.array_equal(np.signbit(learner._images(chol, psi)), np.signbit(full))
         some = np.flatnonzero(rng.random(n_actions) < 0.4)
-        assert np.array_equal(learner._images(chol, psi, some), full[some])
+        for images in (learner._images, learner._block_images):  # the path the size takes, and the blockwise one
+            assert np.array_equal(images(chol, psi), full)
+            assert np.array_equal(np.signbit(images(chol, psi)), np.signbit(full))
+            assert np.array_equal(images(chol, psi, some), full[some])
 
 
 def test_ktdsarsa_is_exact_bayesian_least_squares(rng):
