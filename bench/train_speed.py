@@ -8,7 +8,7 @@ every dialogue's result row and action sequence, so a speed-up can be checked to
 unchanged. ``--action-set`` trains on another registered set of summary actions (``pydial``; default ``his``).
 Target (issue 3): ≥ 50 training dialogues/s on one core.
 
-    OMP_NUM_THREADS=1 .venv/bin/python bench/train_speed.py [--dialogues 150] [--repeats 3] [--seed 0] [--action-set his]
+    OMP_NUM_THREADS=1 .venv/bin/python bench/train_speed.py [--dialogues 150] [--repeats 3] [--seed 0] [--action-set S]
 """
 
 from __future__ import annotations
@@ -34,7 +34,8 @@ from machine import describe  # noqa: E402
 USER = {"error_rate": 0.15, "nbest": 3}
 
 
-def run_once(domain_name: str, dialogues: int, seed: int, action_set: str = "his") -> tuple[float, float, float, int, str]:
+def run_once(domain_name: str, dialogues: int, seed: int,
+             action_set: str = "his") -> tuple[float, float, float, int, str]:
     """(training dialogues/s wall, the same on CPU time, greedy dialogues/s, training turns, fingerprint)."""
     domain = load_domain(domain_name)
     cond = get_condition("baseline")

@@ -82,6 +82,8 @@ def _accepts_context(fn: Any, name: str = "context") -> bool:
     except TypeError:  # an unhashable callable
         return _signature_has(fn, name)
     if found is None:
+        if len(_ACCEPTS) >= 256:  # callables made per dialogue would otherwise pile up
+            _ACCEPTS.clear()
         found = _ACCEPTS[key] = _signature_has(fn, name)
     return found
 

@@ -30,7 +30,8 @@ def learn(svc: TrialService, s: Session, sess: SessionRecord, info: ConditionInf
     if k < 0:
         return None
     # whether a shaper replays the earlier transitions depends on the condition's settings alone, not on its state
-    replays = not (rt.shaper is not None and rt.shaper.fitted) and engine.make_shaper(info.config, rt.policy) is not None
+    fitted = rt.shaper is not None and rt.shaper.fitted
+    replays = not fitted and engine.make_shaper(info.config, rt.policy) is not None
     if replays:
         rows = repo.turn_history(s, sess.id, k)
         start = rows[k] if len(rows) > k else None

@@ -48,10 +48,9 @@ _TURN_REPLY = select(_T["index"], _T.system_text, _T.system_act, _T.ended, _T.in
                      _T.user_nbest).where(_T.session_id == _SID, _T.turn_id == bindparam("tid"))
 _TURN_EXISTS = select(_T.id).where(_T.session_id == _SID, _T["index"] == _IDX)
 _TURN_OUTCOMES = select(_T["index"], _T.system_act, _T.reward).where(_T.session_id == _SID).order_by(_T["index"])
-_TURN_HISTORY = (select(_T["index"], _T.features, _T.action_index, _T.reward, _T.appraisal, _T.potential)
-                 .where(_T.session_id == _SID, _T["index"] <= _IDX).order_by(_T["index"]))
-_TURN_STEP = (select(_T["index"], _T.features, _T.action_index, _T.reward, _T.appraisal, _T.potential)
-              .where(_T.session_id == _SID, _T["index"] == _IDX))
+_STEP_COLUMNS = (_T["index"], _T.features, _T.action_index, _T.reward, _T.appraisal, _T.potential)
+_TURN_HISTORY = (select(*_STEP_COLUMNS).where(_T.session_id == _SID, _T["index"] <= _IDX).order_by(_T["index"]))
+_TURN_STEP = select(*_STEP_COLUMNS).where(_T.session_id == _SID, _T["index"] == _IDX)
 _INSERT_TURN = insert(Turn.__table__)
 _SET_OUTCOME = update(Turn.__table__).where(_T.session_id == bindparam("sid_"), _T["index"] == bindparam("idx_"))
 _APPRAISAL_BY_FEEDBACK = select(_A.turn_index, _A.value, _A.late).where(_A.session_id == _SID,
@@ -272,7 +271,7 @@ def turn_history(s: Session, session_id: str, upto: int) -> Sequence[Any]:
 
 
 def turn_step(s: Session, session_id: str, index: int) -> Any | None:
-    """Turn ``index`` alone with the columns of ``turn_history`` (what a transition needs without a replay), or None."""
+    """Turn ``index`` alone, with the columns of ``turn_history`` (all a transition needs without a replay), or None."""
     return s.execute(_TURN_STEP, {"sid": session_id, "idx": index}).first()
 
 

@@ -305,7 +305,8 @@ def test_the_cached_signature_check_answers_as_inspect_does():
         return []
 
     cases = [(Parser.parse, "context"), (Plain().parse, "context"), (free, "context"), (NLG.render, "offered"),
-             (Plain.parse, "offered"), (print, "context"), (len, "context"), (None, "context"), (lambda context: 0, "context")]
+             (Plain.parse, "offered"), (print, "context"), (len, "context"), (None, "context"),
+             (lambda context: 0, "context")]
     for fn, name in cases:
         assert _accepts_context(fn, name) == _signature_has(fn, name)
         assert _accepts_context(fn, name) == _signature_has(fn, name)  # the second answer comes from the cache
