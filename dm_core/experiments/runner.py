@@ -172,7 +172,7 @@ def pending_units(study: Study, out_dir: Path) -> list[Unit]:
     return [u for u in study.units() if not (out_dir / "units" / f"{u.id}.json").exists()]
 
 
-REPORT_ONLY = ("objective_lam",)  # study keys that change the report, not the runs
+REPORT_ONLY = ("objective_lam", "source")  # study keys that change the report or say where the config was read, not the runs
 
 
 def _runs_part(study: dict[str, Any]) -> dict[str, Any]:

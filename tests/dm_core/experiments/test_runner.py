@@ -70,6 +70,17 @@ def test_a_different_config_is_not_mixed_into_old_results(study, tmp_path):
         run_study(study, out, workers=1, progress=False)
 
 
+def test_a_study_resumes_from_another_checkout_of_its_config(study, tmp_path):
+    out = tmp_path / "out"
+    run_study(study, out, workers=1, progress=False)
+    (out / "units" / "social__default__s1.json").unlink()
+    elsewhere = tmp_path / "clone" / "tiny.toml"  # the same config read from another clone or machine
+    elsewhere.parent.mkdir()
+    elsewhere.write_text(CONFIG)
+    run_study(load_study(str(elsewhere)), out, workers=1, progress=False)
+    assert (out / "units" / "social__default__s1.json").exists()
+
+
 def test_a_switch_study_reports_its_objective_with_the_study_lambda(tmp_path):
     cfg = tmp_path / "sw.toml"
     cfg.write_text(CONFIG.replace('name = "tiny"', 'name = "sw"\nobjective_lam = 2.0').replace("seeds = 2", "seeds = 10")
