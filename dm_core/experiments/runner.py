@@ -154,7 +154,7 @@ def run_unit(unit: Unit) -> UnitResult:
     meta = {"id": unit.id, "label": unit.label, "setting": unit.setting.as_dict(), "seed": unit.seed,
             "condition": cond.to_dict(), "user": params, "seconds": elapsed,
             "train_dialogues_per_s": study.dialogues / elapsed if elapsed else None,
-            "policy_version": getattr(policy, "version", 0)}
+            "policy_version": getattr(policy, "version", 0), "code_version": code_version()}
     files = {f"{unit.id}.csv": _csv_text(LEARN_FIELDS, learn_rows), f"{unit.id}.test.csv": _csv_text(TEST_FIELDS, test_rows),
              **{f"{unit.id}.test.{u}.csv": _csv_text(TEST_FIELDS, rows) for u, rows in other_rows.items()}}
     return UnitResult(unit.id, files, meta)

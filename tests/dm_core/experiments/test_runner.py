@@ -79,6 +79,8 @@ def test_a_study_resumes_from_another_checkout_of_its_config(study, tmp_path):
     elsewhere.write_text(CONFIG)
     run_study(load_study(str(elsewhere)), out, workers=1, progress=False)
     assert (out / "units" / "social__default__s1.json").exists()
+    meta = json.loads((out / "units" / "social__default__s1.json").read_text())
+    assert meta["code_version"] == json.loads((out / "study.json").read_text())["code_version"]  # each unit says its code
 
 
 def test_a_switch_study_reports_its_objective_with_the_study_lambda(tmp_path):
