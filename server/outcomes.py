@@ -29,10 +29,10 @@ def learn(svc: TrialService, s: Session, sess: SessionRecord, info: ConditionInf
     """
     if k < 0:
         return None
-    # whether a shaper replays the earlier transitions depends on the condition's settings alone, not on its state
+    # the shaper that replays the earlier transitions depends on the condition's settings alone, not on its state
     fitted = rt.shaper is not None and rt.shaper.fitted
-    replays = not fitted and engine.make_shaper(info.config, rt.policy) is not None
-    if replays:
+    replaying = None if fitted else engine.make_shaper(info.config, rt.policy)
+    if replaying is not None:
         rows = repo.turn_history(s, sess.id, k)
         start = rows[k] if len(rows) > k else None
     else:
@@ -54,7 +54,7 @@ def learn(svc: TrialService, s: Session, sess: SessionRecord, info: ConditionInf
     logs = cond is not None and not cond.frozen
     if logs:  # shape on the condition's learning state at the log's head, which this transition then extends
         svc.learning.sync(s, rt, cond.head_seq)
-    shaped = _shape(info, rt, rows, start, k, reward, appraisal, next_features, terminal, next_action, learn=logs)
+    shaped = _shape(rt, replaying, rows, start, k, reward, appraisal, next_features, terminal, next_action, learn=logs)
     values: dict[str, Any] = {"reward": reward, "shaped_reward": shaped.reward if _finite(shaped.reward) else None,
                               "appraisal": appraisal}
     if shaped.potential is not None:
@@ -97,15 +97,14 @@ def finalize(svc: TrialService, s: Session, sess: SessionRecord, info: Condition
     svc.metrics.ended.labels(info.config.name, "success" if success else "failure").inc()
 
 
-def _shape(info: ConditionInfo, rt: Runtime, rows: Any, start: Any, k: int, reward: float, appraisal: int | None,
+def _shape(rt: Runtime, shaper: Any, rows: Any, start: Any, k: int, reward: float, appraisal: int | None,
            next_features: Any, terminal: bool, next_action: int | None, learn: bool) -> engine.Shaped:
     """Transition k's shaping (``start`` is turn k): with the condition's fitted potential (B, C), the session
-    resumed at the potential its turn k was entered with; otherwise with a fresh shaper that replays the session's
-    earlier transitions ``rows`` (turns 0..k; None when the condition has no shaping)."""
+    resumed at the potential its turn k was entered with; otherwise with ``shaper``, a fresh one that replays the
+    session's earlier transitions ``rows`` (turns 0..k; both None when the condition has no shaping)."""
     if rt.shaper is not None and rt.shaper.fitted:
         return engine.shape_fitted(rt.shaper, start.potential, reward, appraisal, start.features, next_features,
                                    terminal, start.action_index, next_action, learn)
-    shaper = engine.make_shaper(info.config, rt.policy)
     if shaper is None:
         return engine.Shaped(float(reward))
     history = [_history(rows[j], rows[j + 1]) for j in range(k) if rows[j].features is not None
