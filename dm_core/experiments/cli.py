@@ -13,7 +13,7 @@ from dm_core.domain import load_domain
 from dm_core.experiments.conditions import get_condition
 from dm_core.experiments.runner import code_version, evaluate, train
 from dm_core.experiments.stats import mean_ci, proportion_ci
-from dm_core.simulation.appraisal import NOISE_KEYS, AppraisalConfig
+from dm_core.simulation.appraisal import AppraisalConfig, noise_params
 
 
 def _load(policy_arg: str, domain):
@@ -104,7 +104,7 @@ def _action_overrides(args: argparse.Namespace) -> dict:
 
 def _noise(args: argparse.Namespace) -> dict:
     """The appraisal noise options given (``--p-flip``, ``--coverage``, ...), by their user-key names; checked."""
-    noise = {k: getattr(args, k) for k in NOISE_KEYS if getattr(args, k, None) is not None}
+    noise = noise_params(vars(args))
     AppraisalConfig(**noise)
     return noise
 

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from dm_core.experiments.conditions import Condition, get_condition
-from dm_core.simulation.appraisal import NOISE_KEYS, AppraisalConfig
+from dm_core.simulation.appraisal import AppraisalConfig, noise_params
 from dm_core.simulation.behaviour import get_user
 from dm_core.simulation.errors import DEFAULT_ERROR_MODEL, ERROR_MODELS
 from dm_core.summary import check_action_set, check_bye_rule
@@ -85,6 +85,10 @@ class Study:
         combos = [tuple(zip(keys, combo)) for combo in itertools.product(*(self.grid[k] for k in keys))]
         return [Setting(combo + tuple(point.items())) for combo in combos for point in (self.points or [{}])]
 
+    def user_params(self, setting: Setting) -> dict[str, Any]:
+        """The simulated user's parameters under ``setting``: ``[user]`` with the setting's user keys over it."""
+        return {**self.user, **{k: v for k, v in setting.values if k in USER_KEYS}}
+
     def units(self) -> list["Unit"]:
         return [Unit(self, label, cond, setting, self.seed_base + s)
                 for setting in self.settings() for label, cond in zip(self.labels, self.conditions)
@@ -117,9 +121,7 @@ class Unit:
         return f"{self.label}__{safe}__s{self.seed}"
 
     def user_params(self) -> dict[str, Any]:
-        params = dict(self.study.user)
-        params.update({k: v for k, v in self.setting.values if k in USER_KEYS})
-        return params
+        return self.study.user_params(self.setting)
 
     def resolved_condition(self) -> Condition:
         """The condition with grid values that belong to the learner (eta, lam, beta...) applied."""
@@ -163,9 +165,8 @@ def _check_settings(study: Study, path: Path) -> None:
     if len({tuple(sorted(p.items())) for p in study.points}) != len(study.points):
         raise ValueError(f"{path}: two points are the same setting")
     for setting in study.settings():
-        params = {**study.user, **{k: v for k, v in setting.values if k in USER_KEYS}}
         try:
-            AppraisalConfig(**{k: params[k] for k in NOISE_KEYS if params.get(k) is not None})
+            AppraisalConfig(**noise_params(study.user_params(setting)))
         except ValueError as e:
             raise ValueError(f"{path}: setting {setting.key}: {e}") from None
 

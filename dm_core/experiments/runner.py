@@ -25,7 +25,7 @@ from dm_core.experiments.config import Study, Unit
 from dm_core.experiments.episode import EpisodeResult, run_episode
 from dm_core.policy import Policy
 from dm_core.simulation import UserSimulator
-from dm_core.simulation.appraisal import NOISE_KEYS
+from dm_core.simulation.appraisal import noise_params
 from dm_core.simulation.behaviour import DEFAULT_USER
 
 LEARN_FIELDS = ["dialogue", "success", "task_return", "turns", "shaped_return", "appraisals_pos",
@@ -49,7 +49,7 @@ def code_version() -> str:
 
 def make_user(domain: Domain, params: dict[str, Any], cues: str, rng: np.random.Generator) -> UserSimulator:
     """The simulated user of a unit's user parameters (``config.USER_KEYS``); absent noise keys are noiseless."""
-    noise = {k: params[k] for k in NOISE_KEYS if params.get(k) is not None}
+    noise = noise_params(params)
     return UserSimulator(domain, profile=params.get("profile", "average"), error_rate=params.get("error_rate", 0.15),
                          nbest=params.get("nbest", 3), rng=rng, cues=cues, user=params.get("user"),
                          error_model=params.get("error_model"), **noise)
@@ -172,7 +172,7 @@ def pending_units(study: Study, out_dir: Path) -> list[Unit]:
     return [u for u in study.units() if not (out_dir / "units" / f"{u.id}.json").exists()]
 
 
-REPORT_ONLY = ("objective_lam", "source")  # study keys that change the report or say where the config was read, not the runs
+REPORT_ONLY = ("objective_lam", "source")  # study keys that do not change the runs
 
 
 def _runs_part(study: dict[str, Any]) -> dict[str, Any]:

@@ -42,6 +42,11 @@ class Cue:
 NOISE_KEYS = ("p_flip", "coverage", "coverage_neg", "delay", "disagree")  # the noise forms' knobs, all in [0, 1]
 
 
+def noise_params(params: Mapping[str, Any]) -> dict[str, Any]:
+    """The noise-form keys ``params`` sets (None counts as unset), as ``AppraisalConfig`` keywords."""
+    return {k: params[k] for k in NOISE_KEYS if params.get(k) is not None}
+
+
 def _probability(name: str, value: Any) -> None:
     """Refuse anything but a real number in [0, 1] (a bool, a string or NaN included)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
