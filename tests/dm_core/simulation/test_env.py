@@ -49,6 +49,7 @@ def test_an_expert_agent_does_better_than_random_through_the_env():
     rng = np.random.default_rng(0)
     pick = lambda e, m: expert.choose(e.summary_state, m.astype(bool), rng, explore=False).index  # noqa: E731
     expert_returns = [_rollout(env, 100 + i, pick)[0] for i in range(15)]
+    env.action_space.seed(0)  # gymnasium leaves the action space unseeded by reset(seed=...)
     random_returns = [_rollout(env, 100 + i, lambda e, m: e.action_space.sample(mask=m))[0] for i in range(15)]
     assert np.mean(expert_returns) > np.mean(random_returns) + 5
 
