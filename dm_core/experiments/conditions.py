@@ -42,6 +42,13 @@ class Condition:
 
         return learner_kind(self.learner).learns
 
+    @property
+    def policy_invariant(self) -> bool:
+        """Whether the condition's shaping keeps the task reward's optimal policy (``Shaper.policy_invariant``)."""
+        from dm_core.shaping import shaper_class
+
+        return shaper_class(self.shaping).policy_invariant(self.shaping_params)
+
     def with_overrides(self, **changes: Any) -> "Condition":
         """A copy with some fields replaced; dict fields are merged rather than replaced, except a dict that
         names another ``kind`` (an exploration rule of another kind keeps none of the old one's parameters)."""

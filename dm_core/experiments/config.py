@@ -77,6 +77,7 @@ class Study:
     grid: dict[str, list[Any]] = field(default_factory=dict)
     points: list[dict[str, Any]] = field(default_factory=list)
     switch: dict[str, Any] | None = None
+    verdict: dict[str, Any] | None = None
     source: str = ""
 
     def settings(self) -> list[Setting]:
@@ -102,6 +103,8 @@ class Study:
             d.pop("test_users")
         if not self.points:  # likewise
             d.pop("points")
+        if self.verdict is None:
+            d.pop("verdict")
         return d
 
 
@@ -171,6 +174,25 @@ def _check_settings(study: Study, path: Path) -> None:
             raise ValueError(f"{path}: setting {setting.key}: {e}") from None
 
 
+VERDICT_KEYS = {"primary": "checkpoints whose greedy test success is in the primary family (with the AUC 0–400)",
+                "margin": "points: refuted when every policy-invariant variant's AUC interval lies below it"}
+
+
+def _verdict_rule(raw: dict[str, Any] | None, study: Study, path: Path) -> dict[str, Any] | None:
+    """A protocol's support/refute rule (``[verdict]``; docs/protocols/e1-his-scratch.md §11), checked."""
+    if raw is None:
+        return None
+    unknown = sorted(set(raw) - set(VERDICT_KEYS))
+    if unknown:
+        raise ValueError(f"{path}: unknown [verdict] keys {unknown}; known: {sorted(VERDICT_KEYS)}")
+    primary = [int(c) for c in raw.get("primary", study.checkpoints)]
+    if not primary or not set(primary) <= set(study.checkpoints):
+        raise ValueError(f"{path}: [verdict] primary {primary} must be among the checkpoints {list(study.checkpoints)}")
+    if study.dialogues < 400 or study.compare_to is None:
+        raise ValueError(f"{path}: [verdict] needs a compare_to baseline and at least 400 dialogues (its AUC is 0–400)")
+    return {"primary": primary, "margin": float(raw.get("margin", 2.0))}
+
+
 def find_config(name_or_path: str) -> Path:
     """A config file path, or the name of a shipped config (e.g. ``e1``)."""
     p = Path(name_or_path)
@@ -210,6 +232,7 @@ def load_study(name_or_path: str, *, seeds: int | None = None, dialogues: int | 
         if (name or DEFAULT_ERROR_MODEL) not in ERROR_MODELS:
             raise ValueError(f"{path}: unknown error model {name!r}; known: {sorted(ERROR_MODELS)}")
     study.switch = raw.get("switch")
+    study.verdict = _verdict_rule(raw.get("verdict"), study, path)
     defaults = {k: raw[k] for k in CONDITION_KEYS if k in raw}
     forced = {k: v for k, v in (("action_set", action_set), ("scratch", scratch)) if v is not None}
     defaults.update(forced)

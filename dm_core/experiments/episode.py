@@ -8,6 +8,7 @@ from typing import Any
 from dm_core.dialogue import Dialogue
 from dm_core.policy import Policy, Transition
 from dm_core.simulation import UserSimulator, task_success
+from dm_core.summary.action_set import WASTED_TURN
 
 TURN_REWARD = -1.0
 SUCCESS_REWARD = 20.0
@@ -15,7 +16,8 @@ SUCCESS_REWARD = 20.0
 
 @dataclass
 class EpisodeResult:
-    """What one dialogue gave: objective success, task return, length and the appraisals received."""
+    """What one dialogue gave: objective success, task return, length and the appraisals received; ``wasted``
+    counts the system turns that said ``repeat()`` (under ``scratch``, an action its rule did not allow)."""
 
     success: bool
     task_return: float
@@ -26,11 +28,13 @@ class EpisodeResult:
     updates: int
     ended_by: str | None
     actions: list[str] = field(default_factory=list)
+    wasted: int = 0
 
     def row(self) -> dict[str, Any]:
         return {"success": int(self.success), "task_return": self.task_return, "turns": self.turns,
                 "shaped_return": round(self.shaped_return, 6), "appraisals_pos": self.appraisals_pos,
-                "appraisals_neg": self.appraisals_neg, "updates": self.updates, "ended_by": self.ended_by or ""}
+                "appraisals_neg": self.appraisals_neg, "updates": self.updates, "ended_by": self.ended_by or "",
+                "wasted": self.wasted}
 
 
 def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper: Any = None, *,
@@ -89,4 +93,5 @@ def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper:
         turn = nxt
     return EpisodeResult(success=bool(success), task_return=tally["task"], turns=len(system_acts) - 1,
                          shaped_return=tally["shaped"], appraisals_pos=tally["pos"], appraisals_neg=tally["neg"],
-                         updates=tally["updates"], ended_by=dialogue.ended_by, actions=actions)
+                         updates=tally["updates"], ended_by=dialogue.ended_by, actions=actions,
+                         wasted=system_acts.count(WASTED_TURN))

@@ -12,7 +12,8 @@ from typing import Any
 import numpy as np
 
 from dm_core.experiments.config import Setting, Study
-from dm_core.experiments.stats import MIN_SEEDS, block_means, bootstrap_ci, cohens_d, fisher_exact, holm, welch
+from dm_core.experiments.stats import (MIN_SEEDS, block_means, bootstrap_ci, bootstrap_diff_ci, cohens_d, fisher_exact,
+                                      holm, welch)
 
 STUCK = 0.5  # a seed is stuck at a checkpoint when its greedy test success is below this
 
@@ -51,6 +52,9 @@ def load_runs(study: Study, out_dir: Path) -> dict[tuple[str, str], Runs]:
         n = min(len(x[1]) for x in items)
         learn = {f: np.array([[float(r[f]) for r in x[1][:n]] for x in items])
                  for f in ("success", "task_return", "turns", "appraisals_pos", "appraisals_neg", "shaped_return")}
+        learn["bye_at_once"] = np.array([[float(float(r["turns"]) <= 1 and r.get("ended_by") == "system")
+                                          for r in x[1][:n]] for x in items])
+        learn["wasted"] = np.array([[float(r.get("wasted") or "nan") for r in x[1][:n]] for x in items])
         m = min(len(x[2]) for x in items)
         test_at = np.array([int(r["dialogue"]) for r in items[0][2][:m]])
         test = {f: np.array([[float(r[f]) for r in x[2][:m]] for x in items])
@@ -307,6 +311,72 @@ def _difference_tables(study: Study, runs: dict[tuple[str, str], Runs], setting:
     return lines
 
 
+def _verdict(study: Study, runs: dict[tuple[str, str], Runs], setting: Setting, present: list[str],
+             base: str) -> list[str]:
+    """The protocol's primary family (each condition's success AUC over 0–400 and greedy test success at the
+    primary checkpoints, against ``base``), Holm-corrected together, and its support/refute rule (``[verdict]``;
+    docs/protocols/e1-his-scratch.md §11)."""
+    rule = study.verdict or {}
+    rb = runs[(setting.key, base)]
+    others = [lab for lab in present if lab != base]
+    if not others or not _enough(rb, *(runs[(setting.key, lab)] for lab in others)):
+        return []
+    invariant = {lab: cond.policy_invariant for lab, cond in zip(study.labels, study.conditions)}
+    rows = []
+    for lab in others:
+        r = runs[(setting.key, lab)]
+        outcomes = [("AUC 0–400", _window(r.learn["success"], 400, 400), _window(rb.learn["success"], 400, 400))]
+        outcomes += [(f"test at {c}", _test_at(r, c, "test_success"), _test_at(rb, c, "test_success"))
+                     for c in rule["primary"]]
+        for name, a, b in outcomes:
+            if a is None or b is None:
+                return [f"The protocol's primary family needs the greedy test at {rule['primary']}; a unit lacks it.", ""]
+            diff, lo, hi = bootstrap_diff_ci(a, b)
+            rows.append((lab, name, diff, lo, hi, *welch(a, b)))
+    joint = holm([row[6] for row in rows])
+    m, margin, last = len(rows), rule["margin"], f"test at {max(rule['primary'])}"
+    lines = [f"The protocol's primary family: each condition against `{base}` in the learning-context success AUC "
+             f"over dialogues 0–400 and the greedy test success at {', '.join(map(str, rule['primary']))}; Welch's "
+             f"t-test, Holm-corrected over all {m} tests together; the difference's interval is a 95% BCa bootstrap "
+             "over the seeds of each group:", "",
+             "| condition | policy-invariant | outcome | Δ (pts) [95% interval] | t | p | p (joint Holm) |",
+             "|---|---|---|---|---|---|---|"]
+    for (lab, name, diff, lo, hi, t, p), pj in zip(rows, joint):
+        lines.append(f"| {lab} | {'yes' if invariant[lab] else 'no'} | {name} | {100 * diff:+.1f} "
+                     f"[{100 * lo:+.1f}, {100 * hi:+.1f}] | {t:.2f} | {p:.3g} | {pj:.3g} |")
+    inv = [(row, pj) for row, pj in zip(rows, joint) if invariant[row[0]]]
+    faster = [row[0] for row, pj in inv if row[1] == "AUC 0–400" and row[2] > 0 and pj < 0.05]
+    worse = [row[0] for row, pj in inv if row[1] == last and row[2] < 0 and pj < 0.05]
+    below = [row[0] for row, _ in inv if row[1] == "AUC 0–400" and row[4] < margin / 100]
+    n_inv = len({row[0] for row, _ in inv})
+    if faster and not worse:
+        verdict = (f"**supported**: a higher AUC than `{base}` at joint-Holm p < 0.05 for {', '.join(faster)}, and no "
+                   f"policy-invariant variant below it in the {last}")
+    elif n_inv and len(below) == n_inv:
+        verdict = (f"**refuted**: every policy-invariant variant's AUC interval lies below {margin:+g} points "
+                   f"({', '.join(below)})")
+    else:
+        verdict = ("**inconclusive**: " + (f"higher AUC for {', '.join(faster)}, but " if faster else "no policy-invariant "
+                   "variant has a higher AUC at joint-Holm p < 0.05, ")
+                   + (f"{', '.join(worse)} below `{base}` in the {last} at joint-Holm p < 0.05" if worse else
+                      f"and {n_inv - len(below)} of {n_inv} AUC intervals reach {margin:+g} points or above"))
+    lines += ["", f"Verdict by the protocol's rule (supported: some policy-invariant variant's AUC above `{base}`'s at "
+              f"joint-Holm p < 0.05 and none below it in the {last}; refuted: every policy-invariant variant's AUC "
+              f"interval below {margin:+g} points; the others count for neither): {verdict}.", "",
+              "Share of learning-context dialogues the system ends at its first turn (bye at once), mean over seeds "
+              "[95% interval]:", ""]
+    lines += [f"- {lab}: {format_mean(runs[(setting.key, lab)].learn['bye_at_once'].mean(axis=1), pct=True)}%"
+              for lab in present]
+    lines += ["", "Share of learning-context system turns wasted (`repeat()`: under scratch, an action its rule did not "
+              "allow), mean over seeds [95% interval]:", ""]
+    for lab in present:
+        r = runs[(setting.key, lab)]
+        share = r.learn["wasted"].sum(axis=1) / r.learn["turns"].sum(axis=1)
+        lines.append(f"- {lab}: " + (f"{format_mean(share, pct=True)}%" if np.isfinite(share).all()
+                                     else "not recorded (units run before the runner counted wasted turns)"))
+    return lines + [""]
+
+
 def write_report(study: Study, out_dir: Path) -> Path:
     """Write curves, dialogues.csv and summary.md for what has finished; returns the summary path."""
     runs = load_runs(study, out_dir)
@@ -339,6 +409,8 @@ def write_report(study: Study, out_dir: Path) -> Path:
         base = study.compare_to
         if base and (setting.key, base) in runs:
             lines += _difference_tables(study, runs, setting, present, base)
+            if study.verdict:
+                lines += _verdict(study, runs, setting, present, base)
         lines += _final_test_table(runs, setting, present, base)
         if study.switch:
             after = int(study.switch["after"])

@@ -29,7 +29,7 @@ from dm_core.simulation.appraisal import noise_params
 from dm_core.simulation.behaviour import DEFAULT_USER
 
 LEARN_FIELDS = ["dialogue", "success", "task_return", "turns", "shaped_return", "appraisals_pos",
-                "appraisals_neg", "updates", "ended_by"]
+                "appraisals_neg", "updates", "ended_by", "wasted"]
 TEST_FIELDS = ["dialogue", "test_success", "test_return", "test_turns"]
 
 
@@ -172,7 +172,7 @@ def pending_units(study: Study, out_dir: Path) -> list[Unit]:
     return [u for u in study.units() if not (out_dir / "units" / f"{u.id}.json").exists()]
 
 
-REPORT_ONLY = ("objective_lam", "source")  # study keys that do not change the runs
+REPORT_ONLY = ("objective_lam", "source", "verdict")  # study keys that do not change the runs
 
 
 def _runs_part(study: dict[str, Any]) -> dict[str, Any]:

@@ -56,6 +56,23 @@ def bootstrap_ci(values: Sequence[float] | np.ndarray, level: float = 0.95, seed
     return mean.reshape(a.shape[1:]), lo.reshape(a.shape[1:]), hi.reshape(a.shape[1:])
 
 
+def bootstrap_diff_ci(a: Sequence[float], b: Sequence[float], level: float = 0.95, seed: int = 0,
+                      n_resamples: int = 9999) -> tuple[float, float, float]:
+    """mean(a) − mean(b) and its BCa bootstrap interval, the seeds of each group resampled independently."""
+    from scipy import stats
+
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    diff = float(a.mean() - b.mean())
+    if a.size < 2 or b.size < 2:
+        return diff, float("nan"), float("nan")
+    if a.min() == a.max() and b.min() == b.max():
+        return diff, diff, diff
+    res = stats.bootstrap((a, b), lambda x, y, axis=-1: x.mean(axis=axis) - y.mean(axis=axis), vectorized=True,
+                          method="BCa", confidence_level=level, n_resamples=n_resamples,
+                          rng=np.random.default_rng(seed))
+    return diff, float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
 def fisher_exact(k_a: int, n_a: int, k_b: int, n_b: int) -> float:
     """Two-sided p of Fisher's exact test that k_a of n_a and k_b of n_b come from the same rate."""
     from scipy import stats

@@ -7,7 +7,8 @@ outlive a dialogue (a fitted potential) survives it.
 Each variant declares what it needs from the agent it shapes (``dm_core.agent.build_agent`` reads these):
 ``score_feature``, the dialogue's appraisal score in the learner's state; ``advises``, the policy acts on
 Q + ``advice(ψ)`` and the learner bootstraps on it (``bootstrap_advice``); ``needs_gamma``, γ = the learner's;
-``fitted``, a potential fitted across dialogues.
+``fitted``, a potential fitted across dialogues; ``policy_invariant(params)``, whether the shaped rewards leave the
+optimal policy of the task reward unchanged (potential-based, Ng et al. 1999; Wiewiora 2003 for advice).
 
 A fitted potential is the agent's learning state, like the policy's, so it can be kept where the policy's
 history is kept (the trial server's policy log): ``observe`` applies one transition's fit, exactly as ``shape``
@@ -33,11 +34,17 @@ class Shaper(ABC):
     advises: ClassVar[bool] = False
     needs_gamma: ClassVar[bool] = False
     fitted: ClassVar[bool] = False
+    potential_based: ClassVar[bool] = True
 
     def __init_subclass__(cls, **kw: Any) -> None:
         super().__init_subclass__(**kw)
         if cls.variant:
             Shaper.registry[cls.variant] = cls
+
+    @classmethod
+    def policy_invariant(cls, params: dict[str, Any]) -> bool:
+        """Whether this variant with these parameters keeps the task's optimal policy (a study's claim rests on it)."""
+        return cls.potential_based
 
     def reset(self) -> None:
         """Start of a dialogue."""

@@ -24,6 +24,10 @@ class CumulativeShaper(Shaper):
     score_feature = True
     needs_gamma = True
 
+    @classmethod
+    def policy_invariant(cls, params: dict[str, Any]) -> bool:
+        return not params.get("keep_terminal", False)
+
     def __init__(self, lam: float = 1.0, gamma: float = 1.0, keep_terminal: bool = False, score: float = 0.0) -> None:
         self.lam, self.gamma, self.keep_terminal = float(lam), float(gamma), bool(keep_terminal)
         self.score = float(score)

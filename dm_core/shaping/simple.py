@@ -28,6 +28,7 @@ class NaiveShaper(Shaper):
     """D: r + λψ. Not potential-based, so biased appraisals change the optimal policy (the ablation)."""
 
     variant = "naive"
+    potential_based = False
 
     def __init__(self, lam: float = 1.0, gamma: float = 1.0) -> None:
         self.lam, self.gamma = float(lam), float(gamma)

@@ -28,3 +28,13 @@ def test_a_short_ktdq_run_completes_and_is_reproducible(camrest, action_set, scr
     assert policy.learner.n_actions == len(actions) and policy.version > 0
     assert all(a in actions.names for _, acts in rows for a in acts)
     assert sum(r["updates"] for r, _ in rows) == policy.version
+
+
+def test_the_runs_count_the_turns_scratch_wastes_and_masked_runs_waste_none(camrest):
+    wasted = {}
+    for scratch in (False, True):
+        cond = get_condition("baseline", action_set="his", scratch=scratch)
+        _, rows = _run(camrest, cond, dialogues=12)
+        wasted[scratch] = sum(r["wasted"] for r, _ in rows)
+        assert all(0 <= r["wasted"] <= r["turns"] for r, _ in rows)
+    assert wasted[False] == 0 and wasted[True] > 0  # untrained, from scratch, some choices do not apply

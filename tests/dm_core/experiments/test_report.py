@@ -13,7 +13,7 @@ import pytest
 from dm_core.experiments.config import load_study
 from dm_core.experiments.report import band, write_report
 from dm_core.experiments.runner import LEARN_FIELDS, TEST_FIELDS
-from dm_core.experiments.stats import MIN_SEEDS
+from dm_core.experiments.stats import MIN_SEEDS, holm
 
 CONFIG = """
 name = "synthetic"
@@ -25,18 +25,18 @@ compare_to = "baseline"
 [test]
 every = {every}
 dialogues = 20
-[[conditions]]
-name = "baseline"
-[[conditions]]
-name = "social"
+{extra}
 """
 
 
-def write_units(tmp_path, rates, *, dialogues, seeds, every, checkpoints, stuck_seeds=0):
-    """Unit files as the runner writes them, with per-dialogue success drawn at ``rates[label]`` (the first
-    ``stuck_seeds`` seeds of ``social`` at 0% in the test context)."""
+def write_units(tmp_path, rates, *, dialogues, seeds, every, checkpoints, stuck_seeds=0, extra=""):
+    """Unit files as the runner writes them, one condition per key of ``rates`` with per-dialogue success drawn
+    at ``rates[label]`` (the first ``stuck_seeds`` seeds of ``social`` at 0% in the test context); ``extra`` is
+    added to the config."""
     cfg = tmp_path / "synthetic.toml"
-    cfg.write_text(CONFIG.format(dialogues=dialogues, seeds=seeds, every=every, checkpoints=checkpoints))
+    conditions = "".join(f'[[conditions]]\nname = "{label}"\n' for label in rates)
+    cfg.write_text(CONFIG.format(dialogues=dialogues, seeds=seeds, every=every, checkpoints=checkpoints,
+                                 extra=extra + "\n" + conditions))
     study = load_study(str(cfg))
     out = tmp_path / "out"
     (out / "units").mkdir(parents=True)
@@ -49,9 +49,10 @@ def write_units(tmp_path, rates, *, dialogues, seeds, every, checkpoints, stuck_
             w.writeheader()
             for d in range(1, dialogues + 1):
                 ok = int(rng.random() < rate)
-                w.writerow({"dialogue": d, "success": ok, "task_return": 14.0 if ok else -10.0, "turns": 6,
+                bye = not ok and d % 4 == 0  # every fourth dialogue that fails ends with the system's bye at once
+                w.writerow({"dialogue": d, "success": ok, "task_return": 14.0 if ok else -10.0, "turns": 1 if bye else 6,
                             "shaped_return": 0.0, "appraisals_pos": 1, "appraisals_neg": 0, "updates": 6,
-                            "ended_by": "user"})
+                            "ended_by": "system" if bye else "user", "wasted": 0 if ok else 3})
         stuck = unit.label == "social" and unit.seed < stuck_seeds
         with (out / "units" / f"{unit.id}.test.csv").open("w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=TEST_FIELDS)
@@ -106,3 +107,57 @@ def test_stuck_seeds_are_counted_and_tested_with_fishers_exact_test(tmp_path):
     assert cells[8] == "5/12 / 0/12"
     assert float(cells[9]) == pytest.approx(0.0373, abs=1e-4)  # Fisher's exact test of 5/12 against 0/12
     assert float(cells[10]) == pytest.approx(min(1.0, 2 * 0.0373), abs=2e-4)  # Holm over the two checkpoints
+
+
+VERDICT = """
+[verdict]
+primary = [100, 200, 400]
+margin = 2.0
+"""
+
+
+def verdict_of(text):
+    return re.search(r"\*\*(supported|refuted|inconclusive)\*\*", text).group(1)
+
+
+def test_the_verdict_tests_the_primary_family_together_and_applies_the_protocols_rule(tmp_path):
+    study, out = write_units(tmp_path, {"baseline": 0.5, "social": 0.8, "social-naive": 0.5}, dialogues=400,
+                             seeds=12, every=100, checkpoints=[100, 200, 400], extra=VERDICT)
+    text = write_report(study, out).read_text()
+    assert verdict_of(text) == "supported"
+    rows = [line for line in text.splitlines() if line.startswith(("| social |", "| social-naive |"))
+            and ("| AUC 0–400 |" in line or "| test at " in line)]
+    assert len(rows) == 8  # 2 conditions x (AUC + 3 checkpoints): one family
+    auc = next(r for r in rows if r.startswith("| social |") and "AUC" in r)
+    cells = [c.strip() for c in auc.strip("|").split("|")]
+    assert cells[1] == "yes" and float(cells[3].split()[0]) == pytest.approx(30, abs=4)
+    lo, hi = (float(x) for x in re.findall(r"[-+]\d+\.\d", cells[3].split("[")[1]))
+    assert lo < float(cells[3].split()[0]) < hi
+    ps = [float(r.strip("|").split("|")[5]) for r in rows]
+    joint = [float(r.strip("|").split("|")[6]) for r in rows]
+    assert joint == pytest.approx(holm(ps), rel=2e-2)  # Holm over all 8 tests at once, not per table
+    naive = next(r for r in rows if r.startswith("| social-naive |") and "AUC" in r)
+    assert [c.strip() for c in naive.strip("|").split("|")][1] == "no"
+    assert "bye at once" in text and "- baseline: " in text
+    byes = re.findall(r"^- (\S+): (\d+\.\d) \[", text.split("bye at once")[1].split("wasted")[0], re.M)
+    assert float(dict(byes)["baseline"]) > float(dict(byes)["social"])  # the baseline fails more, so ends at once more
+    wasted = dict(re.findall(r"^- (\S+): (\d+\.\d) \[", text.split("wasted (`repeat()`")[1], re.M))
+    assert float(wasted["baseline"]) == pytest.approx(100 * 0.5 * 3 / 6, abs=5)  # 3 of 6 turns in a failed dialogue
+
+
+def test_a_variant_worse_everywhere_refutes_and_the_non_invariant_one_counts_for_neither(tmp_path):
+    study, out = write_units(tmp_path, {"baseline": 0.8, "social": 0.4, "social-naive": 0.99}, dialogues=400,
+                             seeds=12, every=100, checkpoints=[100, 200, 400], extra=VERDICT)
+    assert verdict_of(write_report(study, out).read_text()) == "refuted"
+
+
+def test_without_a_verdict_rule_the_report_has_no_verdict(tmp_path):
+    study, out = write_units(tmp_path, {"baseline": 0.5, "social": 0.8}, dialogues=400, seeds=12, every=100,
+                             checkpoints=[100, 200, 400])
+    assert "Verdict" not in write_report(study, out).read_text()
+
+
+def test_a_verdict_rule_outside_the_checkpoints_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="primary"):
+        write_units(tmp_path, {"baseline": 0.5, "social": 0.8}, dialogues=400, seeds=2, every=100,
+                    checkpoints=[100, 400], extra=VERDICT)

@@ -83,6 +83,15 @@ def test_a_study_resumes_from_another_checkout_of_its_config(study, tmp_path):
     assert meta["code_version"] == json.loads((out / "study.json").read_text())["code_version"]  # each unit says its code
 
 
+def test_a_verdict_rule_added_to_a_finished_studys_config_reuses_its_runs(study, tmp_path):
+    out = tmp_path / "out"
+    run_study(study, out, workers=1, progress=False)
+    before = {p.name: p.stat().st_mtime_ns for p in (out / "units").iterdir()}
+    study.verdict = {"primary": [4, 8], "margin": 2.0}  # report-only: how the protocol reads the runs
+    run_study(study, out, workers=1, progress=False)
+    assert {p.name: p.stat().st_mtime_ns for p in (out / "units").iterdir()} == before
+
+
 def test_a_switch_study_reports_its_objective_with_the_study_lambda(tmp_path):
     cfg = tmp_path / "sw.toml"
     cfg.write_text(CONFIG.replace('name = "tiny"', 'name = "sw"\nobjective_lam = 2.0').replace("seeds = 2", "seeds = 10")

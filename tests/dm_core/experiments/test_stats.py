@@ -41,3 +41,16 @@ def test_cohens_d_and_blocks():
 def test_wilson_interval():
     p, h = proportion_ci(50, 100)
     assert p == 0.5 and h == pytest.approx(0.0962, abs=1e-3)
+
+
+def test_the_bootstrap_interval_of_a_difference_covers_it_and_narrows_with_more_seeds():
+    from dm_core.experiments.stats import bootstrap_diff_ci
+
+    rng = np.random.default_rng(3)
+    small = bootstrap_diff_ci(rng.normal(1.0, 1.0, 12), rng.normal(0.0, 1.0, 12))
+    large = bootstrap_diff_ci(rng.normal(1.0, 1.0, 200), rng.normal(0.0, 1.0, 200))
+    for diff, lo, hi in (small, large):
+        assert lo < diff < hi
+    assert large[2] - large[1] < small[2] - small[1]
+    assert large[1] > 0.5 and large[2] < 1.5
+    assert bootstrap_diff_ci([1.0, 1.0], [0.0, 0.0]) == (1.0, 1.0, 1.0)

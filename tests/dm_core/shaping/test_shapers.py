@@ -137,3 +137,11 @@ def test_unknown_variant_or_parameter():
         make_shaper("naive", lambda_=1.0)
     with pytest.raises(ValueError):
         shaper_from_dict({"variant": "magic"})
+
+
+def test_only_the_potential_based_conditions_are_policy_invariant():
+    from dm_core.experiments.conditions import CONDITIONS
+
+    invariant = {name for name, c in CONDITIONS.items() if c.policy_invariant}
+    assert {"baseline", "social", "social-pos", "social-neg", "social-learned", "social-advice"} <= invariant
+    assert "social-naive" not in invariant and "social-keep" not in invariant  # r + λψ; Φ kept at the end
