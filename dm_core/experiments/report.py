@@ -27,6 +27,7 @@ class Runs:
     test_at: np.ndarray              # checkpoint dialogue indices
     test: dict[str, np.ndarray]      # field -> [seeds, checkpoints]
     speed: list[float]
+    code: list[str]                  # each unit's code version ("" for units run before units recorded it)
 
 
 def read_rows(path: Path) -> list[dict[str, str]]:
@@ -60,7 +61,8 @@ def load_runs(study: Study, out_dir: Path) -> dict[tuple[str, str], Runs]:
         test = {f: np.array([[float(r[f]) for r in x[2][:m]] for x in items])
                 for f in ("test_success", "test_return", "test_turns")}
         speed = [x[3].get("train_dialogues_per_s") or float("nan") for x in items]
-        runs[key] = Runs([x[0] for x in items], learn, test_at, test, speed)
+        runs[key] = Runs([x[0] for x in items], learn, test_at, test, speed,
+                         [x[3].get("code_version", "") for x in items])
     return runs
 
 
@@ -377,6 +379,15 @@ def _verdict(study: Study, runs: dict[tuple[str, str], Runs], setting: Setting, 
     return lines + [""]
 
 
+def _unit_codes(runs: dict[tuple[str, str], Runs]) -> str:
+    """Which code versions the units ran on, with their counts (each unit's ``.json`` records it)."""
+    counts: dict[str, int] = {}
+    for r in runs.values():
+        for c in r.code:
+            counts[c or "not recorded"] = counts.get(c or "not recorded", 0) + 1
+    return "units run on " + ", ".join(f"{c} ({n})" for c, n in sorted(counts.items()))
+
+
 def write_report(study: Study, out_dir: Path) -> Path:
     """Write curves, dialogues.csv and summary.md for what has finished; returns the summary path."""
     runs = load_runs(study, out_dir)
@@ -386,8 +397,8 @@ def write_report(study: Study, out_dir: Path) -> Path:
              f"{study.seed_base}…{study.seed_base + study.seeds - 1} ({study.seeds}), user {study.user}",
              f"- test context: every {study.test_every} dialogues, {study.test_dialogues} greedy dialogues "
              f"(no learning, no exploration) with their own seeded users",
-             f"- config `{Path(study.source).name}`, code version {manifest.get('code_version')}, written "
-             f"{time.strftime('%Y-%m-%d %H:%M:%S')}", ""]
+             f"- config `{Path(study.source).name}`, report written by code version {manifest.get('code_version')} "
+             f"on {time.strftime('%Y-%m-%d %H:%M:%S')}; {_unit_codes(runs)}", ""]
     with (out_dir / "dialogues.csv").open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["setting", "condition", "seed", "dialogue", "success", "task_return", "turns",

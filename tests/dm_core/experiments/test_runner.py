@@ -81,6 +81,8 @@ def test_a_study_resumes_from_another_checkout_of_its_config(study, tmp_path):
     assert (out / "units" / "social__default__s1.json").exists()
     meta = json.loads((out / "units" / "social__default__s1.json").read_text())
     assert meta["code_version"] == json.loads((out / "study.json").read_text())["code_version"]  # each unit says its code
+    summary = (out / "summary.md").read_text()
+    assert f"units run on {meta['code_version']} (4)" in summary  # the report says which code ran the units
 
 
 def test_a_verdict_rule_added_to_a_finished_studys_config_reuses_its_runs(study, tmp_path):
