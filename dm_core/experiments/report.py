@@ -302,7 +302,7 @@ def _difference_tables(study: Study, runs: dict[tuple[str, str], Runs], setting:
         lines.append("")
     ref400 = _test_at(rb, 400, "test_success")
     if ref400 is not None:
-        target = ref400.mean()
+        target = rb.test["test_success"].mean(axis=0)[list(rb.test_at).index(400)]  # as the means below are summed
         lines += [f"Dialogues needed to reach `{base}`'s mean test success at 400 ({100 * target:.1f}%):", ""]
         for lab in present:
             r = runs[(setting.key, lab)]

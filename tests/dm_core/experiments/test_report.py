@@ -161,3 +161,21 @@ def test_a_verdict_rule_outside_the_checkpoints_is_refused(tmp_path):
     with pytest.raises(ValueError, match="primary"):
         write_units(tmp_path, {"baseline": 0.5, "social": 0.8}, dialogues=400, seeds=2, every=100,
                     checkpoints=[100, 400], extra=VERDICT)
+
+
+def test_the_baseline_reaches_its_own_mean_test_success_at_400(tmp_path):
+    study, out = write_units(tmp_path, {"baseline": 0.9, "social": 0.9}, dialogues=400, seeds=50, every=100,
+                             checkpoints=[100, 200, 400])
+    at400 = next(v for k in range(100) if (v := np.random.default_rng(k).integers(80, 101, 50) / 100)
+                 is not None and np.array([[0.5] * 4 + [x] for x in v]).mean(axis=0)[4] != v.mean())
+    for seed in range(50):  # hundredths: their mean depends on the order they are summed in, as in real runs
+        path = out / "units" / f"baseline__default__s{seed}.test.csv"
+        rows = list(csv.DictReader(path.open()))
+        for row in rows:
+            row["test_success"] = at400[seed] if row["dialogue"] == "400" else 0.5
+        with path.open("w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=TEST_FIELDS)
+            w.writeheader()
+            w.writerows(rows)
+    text = write_report(study, out).read_text()
+    assert "- baseline: 400" in text.split("Dialogues needed")[1]
