@@ -1,10 +1,12 @@
-"""Trace the expert's failed dialogues against a simulated user and classify each by a first cause.
+"""Trace a policy's failed dialogues against a simulated user and classify each by a first cause.
 
     python tools/expert_failures.py --domain towninfo --user act-checker --error-model dstc2 --seeds 4
     python tools/expert_failures.py ... --out failures.jsonl   # also write every failed dialogue, turn by turn
+    python tools/expert_failures.py ... --policy trained.json  # a saved policy (greedy) instead of the expert
 
 Seeds s = 0..N-1, 50 dialogues each (the user and the dialogue take the seeded streams [s, 7, 1] and
-[s, 7, 2], not the study's), 15% error, profile average, 30 turns, bye rule strict. The classes (first that
+[s, 7, 2], not the study's; the goals come from a stream of their own, so every policy and user of a seed
+gets the same goals), 15% error, profile average, 30 turns, bye rule strict. The classes (first that
 applies; read against the user's final goal): the turn limit; no venue offered; the last venue offered
 misses the goal, because the user changed its goal, the offer stated a wrong value, it left out a
 constraint the user had said (the belief lost it), or one the user had never said; the user gave up (after
@@ -24,14 +26,16 @@ import numpy as np
 from dm_core.acts import parse
 from dm_core.dialogue import Dialogue
 from dm_core.domain import VenueDB, load_domain
-from dm_core.policy import ExpertPolicy
+from dm_core.policy import Policy, load_policy
 from dm_core.simulation import UserSimulator, task_success
 from dm_core.simulation.goal import Goal, norm, venue_named
 
 
-def run(domain, user: str, error_model: str, seeds: int, dialogues: int) -> tuple[int, list[dict]]:
-    """Run the expert; returns the number of dialogues and the failed ones (goal, turns)."""
-    policy = ExpertPolicy()
+def run(domain, user: str, error_model: str, seeds: int, dialogues: int,
+        policy: Policy | None = None) -> tuple[int, list[dict]]:
+    """Run ``policy`` (the expert by default) greedily; returns the number of dialogues and the failed ones
+    (goal, turns: system act, the user's true act and N-best, the summary action and state, h1)."""
+    policy = policy or load_policy("expert", domain)
     failed, total = [], 0
     for seed in range(seeds):
         sim = UserSimulator(domain, profile="average", error_rate=0.15, nbest=3,
@@ -47,7 +51,7 @@ def run(domain, user: str, error_model: str, seeds: int, dialogues: int) -> tupl
                     break
                 nxt = dlg.step(acts=reply.nbest)
                 log.append({"sys": turn.act, "usr": reply.true_act, "nbest": reply.nbest, "action": nxt.action,
-                            "state": nxt.state.to_dict()})
+                            "state": nxt.state.to_dict(), "h1": nxt.belief[0] if nxt.belief else None})
                 turn = nxt
                 if nxt.ended and nxt.ended_by in ("user", "limit"):
                     log.append({"sys": nxt.act})
@@ -94,14 +98,16 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=4)
     ap.add_argument("--dialogues", type=int, default=50)
     ap.add_argument("--out", help="write the failed dialogues here (JSON lines)")
+    ap.add_argument("--policy", default="expert", help="expert (default) or a saved policy file, run greedily")
     args = ap.parse_args()
     domain = load_domain(args.domain)
-    total, failed = run(domain, args.user, args.error_model, args.seeds, args.dialogues)
+    total, failed = run(domain, args.user, args.error_model, args.seeds, args.dialogues,
+                        load_policy(args.policy, domain))
     if args.out:
         with open(args.out, "w") as f:
             f.writelines(json.dumps(d) + "\n" for d in failed)
     causes = collections.Counter(classify(d, domain) for d in failed)
-    print(json.dumps({"domain": args.domain, "user": args.user, "error_model": args.error_model,
+    print(json.dumps({"domain": args.domain, "policy": args.policy, "user": args.user, "error_model": args.error_model,
                       "dialogues": total, "success": round(1 - len(failed) / total, 4), "causes": dict(causes.most_common())}))
 
 
