@@ -119,8 +119,14 @@ class SummaryAction:
     source: str = ""
 
     def allowed(self, ctx: ActionContext) -> bool:
-        """Whether the set's mask lets the policy choose this action in ``ctx``."""
+        """Whether the action applies in ``ctx`` (the set's mask lets the policy choose it, if also ``useful``)."""
         raise NotImplementedError
+
+    def useful(self, ctx: ActionContext) -> bool:
+        """A further condition of the mask on an action that applies: False where it is never what a dialogue
+        needs (``scratch`` leaves it out, as it leaves out every mask rule; the act is still what ``realise``
+        says)."""
+        return True
 
     def realise(self, ctx: ActionContext) -> str:
         """The canonical system act this action is in ``ctx``."""
@@ -185,10 +191,11 @@ class ActionSet:
         return self.actions[self.index(action)]
 
     def mask(self, ctx: ActionContext) -> np.ndarray:
-        """Boolean mask over the actions: each one's rule (every action with ``scratch``); bye if none is allowed."""
+        """Boolean mask over the actions: each one's rule, ``allowed`` and ``useful`` (every action with ``scratch``);
+        bye if none is allowed."""
         if self.scratch:
             return np.ones(len(self.actions), dtype=bool)
-        mask = np.array([a.allowed(ctx) for a in self.actions], dtype=bool)
+        mask = np.array([a.allowed(ctx) and a.useful(ctx) for a in self.actions], dtype=bool)
         if not mask.any():
             mask[self._index["bye"]] = True
         return mask

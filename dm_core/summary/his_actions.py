@@ -8,15 +8,24 @@ Mask rules (True = allowed):
 - select: h1 and h2 (with mass > 0) hold different values for exactly one slot;
 - offer: h1 has at least one constraint (p-status is not initial);
 - offeralt: something has been offered already (a venue or a no-match);
+- offer and offeralt, further: not while a venue that still suits the user is in focus (h-status offered,
+  accepted or completed: the user neither asked for another one nor objected, and the venue meets h1's goal).
+  Both would name another venue, and a user who takes the new venue as the one to ask about starts over
+  (issue 11: a policy trained with a user who never thanks mid-dialogue answered "thank you" with another
+  venue, and the act-checker user asked its questions again about each one until the turn limit). This is
+  ``useful``, which ``scratch`` leaves out with the other mask rules (the act itself is unchanged);
 - inform: a real venue is in focus and the user's requests are pending;
 - reqmore: a real venue is in focus;
 - bye: when the user says bye; otherwise only with no request pending, and once the user has taken up an
-  offer (h-status accepted or completed) or nothing matches (notfound), or from turn ``BYE_ANYWAY_TURN`` on.
+  offer (h-status accepted or completed) and its last act was not a thank-you or an ok alone
+  (``NOT_A_GOODBYE``), or nothing matches (notfound), or from turn ``BYE_ANYWAY_TURN`` on.
   Closing an information dialogue before that makes no sense, and without the rule an untrained learner can
   settle on hanging up (an early −1 beats a long failure): with bye allowed right after any offer, 2 of 20
   TownInfo baseline seeds were still stuck on offer-then-bye at 200 dialogues; with this rule none were
   (20 seeds, 15% error). A "thank you" or "ok" is not a goodbye: users say it mid-dialogue (PyDial's
-  simulated user after most answers) and then ask for more.
+  simulated user after some answers) and then ask for more; after one, the system asks (reqmore) and bye
+  opens on the answer ("no", bye). Issue 11: KTD-Q trained with a user who thanks only when done closed on
+  the act-checker user's mid-dialogue thank-you, with requests still to come, in 67 of 80 failed test dialogues.
   This is ``bye_rule="strict"``; ``"offered"`` allows bye once anything has been offered, and ``"always"``
   at every turn (looser action sets, under which a learner must find out for itself when to close).
 If no action is allowed, bye is. The realisations are those of ``dm_core.summary.mapping``; a masked action
@@ -32,6 +41,8 @@ from dm_core.summary.mapping import _confirm, _confreq, _inform, _offer, _reques
 from dm_core.summary.state import uact_type
 
 BYE_ANYWAY_TURN = 12
+# A thank-you or an ok (summarised as affirm) alone: users say it mid-dialogue and go on asking.
+NOT_A_GOODBYE = ("thankyou", "affirm")
 _PAPER = "paper §2.3 (HIS summary actions, the thesis's TownInfo example and HDC table)"
 
 
@@ -40,8 +51,9 @@ def bye_allowed(ctx: ActionContext) -> bool:
     rule, state = ctx.bye_rule, ctx.state
     if rule == "always":
         return True
+    taken = state.h_status in ("accepted", "completed") and state.last_uact not in NOT_A_GOODBYE
     strict = state.last_uact == "bye" or (not state.requests_pending and (
-        state.h_status in ("accepted", "completed", "notfound") or state.turn >= BYE_ANYWAY_TURN))
+        taken or state.h_status == "notfound" or state.turn >= BYE_ANYWAY_TURN))
     if rule == "offered":
         return strict or ctx.anything_offered
     check_bye_rule(rule)
@@ -105,6 +117,12 @@ class Select(_His):
         return _select(ctx.h1, ctx.h2, ctx.belief, ctx.domain)
 
 
+def focus_suits(ctx: ActionContext) -> bool:
+    """A venue is in focus that the user has neither rejected nor asked an alternative to, and it meets h1's goal
+    (h-status offered, accepted or completed)."""
+    return ctx.state.h_status in ("offered", "accepted", "completed")
+
+
 class Offer(_His):
     """Right after the user asked for something else (reqalts) it maps as offeralt."""
 
@@ -112,6 +130,9 @@ class Offer(_His):
 
     def allowed(self, ctx: ActionContext) -> bool:
         return ctx.has_constraint
+
+    def useful(self, ctx: ActionContext) -> bool:
+        return not focus_suits(ctx)
 
     def realise(self, ctx: ActionContext) -> str:
         h1 = ctx.h1
@@ -124,6 +145,9 @@ class OfferAlt(_His):
 
     def allowed(self, ctx: ActionContext) -> bool:
         return ctx.anything_offered
+
+    def useful(self, ctx: ActionContext) -> bool:
+        return not focus_suits(ctx)
 
     def realise(self, ctx: ActionContext) -> str:
         return _offer(ctx.h1, ctx.belief, ctx.domain, alternative=True)

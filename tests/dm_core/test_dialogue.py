@@ -158,6 +158,10 @@ def test_system_bye_and_turn_limit(towninfo):
         dlg.respond("bye")  # the phone is owed
     dlg.respond("inform")
     dlg.observe(text="thanks")
+    with pytest.raises(ValueError, match="not allowed"):
+        dlg.respond("bye")  # a thank-you alone is not the end: anything else?
+    dlg.respond("reqmore")
+    dlg.observe(text="no thank you")
     assert dlg.respond("bye").ended_by == "system"
     _, turns = _run(towninfo, ["hmm"] * 10, max_turns=4)
     assert len(turns) == 5 and turns[-1].ended_by == "limit" and not turns[-2].ended

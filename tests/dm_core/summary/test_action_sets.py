@@ -38,7 +38,8 @@ def test_the_set_object_gives_the_shorthands_mask_and_acts(towninfo, driven):
     ctx = ActionContext(b, towninfo, state)
     mask = his.mask(ctx)
     assert mask.tolist() == action_mask(state, b, towninfo).tolist()
-    assert mask.tolist() == [a.allowed(ActionContext(b, towninfo, state)) for a in his]
+    assert mask.tolist() == [a.allowed(ActionContext(b, towninfo, state)) and a.useful(ActionContext(b, towninfo, state))
+                             for a in his]
     for a in his:
         assert his.realise(a.name, ActionContext(b, towninfo, state)) == master_act(a.name, b, towninfo)
     assert his.realise("inform", ctx).startswith("inform(name=the little wok")

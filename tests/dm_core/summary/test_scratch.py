@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from dm_core.acts import parse
 from dm_core.dialogue import Dialogue
 from dm_core.policy import ExpertPolicy
 from dm_core.summary import get_action_set
@@ -41,3 +42,23 @@ def test_scratch_realises_an_applicable_action_as_the_set_does(towninfo):
         dlg.observe(acts=[("inform(type=restaurant)", 0.9)])
     act = a.respond("request").act
     assert act == b.respond("request").act and act.startswith("request(")
+
+
+def test_scratch_keeps_what_the_mask_calls_not_useful(towninfo):
+    """An action that applies but that the mask leaves out as never needed (``useful``: another venue while the
+    one in focus suits the user) is the same act under scratch as before that rule, not a wasted turn."""
+    dlg = Dialogue(towninfo, ExpertPolicy(action_set=get_action_set("his", towninfo, scratch=True)),
+                   rng=np.random.default_rng(0))
+    dlg.start()
+    dlg.observe(acts=[("inform(type=restaurant,food=chinese)", 0.9)])
+    first = parse(dlg.respond("offer").act)[0].value_of("name")
+    _, mask = dlg.observe(acts=[("thankyou()", 0.9)])
+    assert mask.all()
+    his = Dialogue(towninfo, ExpertPolicy(), rng=np.random.default_rng(0))  # the same turns without scratch
+    his.start()
+    his.observe(acts=[("inform(type=restaurant,food=chinese)", 0.9)])
+    his.respond("offer")
+    _, his_mask = his.observe(acts=[("thankyou()", 0.9)])
+    assert not his_mask[get_action_set("his").index("offeralt")]
+    other = parse(dlg.respond("offeralt").act)[0].value_of("name")
+    assert other not in (None, "none", first)

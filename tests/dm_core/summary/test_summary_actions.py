@@ -45,12 +45,31 @@ def test_offer_related_actions_follow_the_offer(towninfo, driven):
     allowed = _allowed(b, towninfo)
     assert "offer" in allowed and not {"offeralt", "inform", "reqmore"} & allowed
     b.observe_system_act(OFFER)
-    b.update(None, [("affirm()", 0.9)])
+    b.update(None, [("reqalts()", 0.9)])
     allowed = _allowed(b, towninfo)
     assert {"offeralt", "reqmore"} <= allowed and "inform" not in allowed
+    b.observe_system_act(OFFER)
+    b.update(None, [("affirm()", 0.9)])
     b.observe_system_act("reqmore()")
     b.update(None, [("request(phone)", 0.9)])
     assert "inform" in _allowed(b, towninfo)
+
+
+@pytest.mark.parametrize("reply", ["affirm()", "thankyou()", "ack()", "null()", "request(phone)"])
+def test_no_other_venue_is_offered_while_the_one_in_focus_suits_the_user(towninfo, driven, reply):
+    """Issue 11's trace: a policy trained with a user who never thanks mid-dialogue answered a thank-you (or an
+    ok) after the requests with another venue, and a user who takes each new venue as the one to ask about
+    started over, until the turn limit. Another venue comes only once the user asked for one or objected."""
+    b = driven(towninfo, SOUTH_CHINESE)
+    b.observe_system_act(OFFER)
+    b.update(None, [(reply, 0.9)])
+    allowed = _allowed(b, towninfo)
+    assert not {"offer", "offeralt"} & allowed and "reqmore" in allowed
+    for objection in ("reqalts()", "negate()", "inform(pricerange=expensive)"):
+        c = driven(towninfo, SOUTH_CHINESE + [(OFFER, [(objection, 0.9)])])
+        assert "offeralt" in _allowed(c, towninfo), objection
+    c = driven(towninfo, SOUTH_CHINESE + [(OFFER, [(reply, 0.9)]), ("reqmore()", [("reqalts()", 0.9)])])
+    assert "offeralt" in _allowed(c, towninfo)
 
 
 def test_no_match_offer_allows_offeralt_but_not_inform(towninfo, driven):
@@ -86,7 +105,27 @@ def test_bye_waits_for_a_taken_offer_a_goodbye_or_no_match(towninfo, driven):
     b = driven(towninfo, SOUTH_CHINESE)
     b.observe_system_act(OFFER)
     b.update(None, [("affirm()", 0.9)])
+    assert "bye" not in _allowed(b, towninfo)  # taken up, but a yes is not the end: anything else?
+    b.observe_system_act("reqmore()")
+    b.update(None, [("thankyou()|bye()", 0.9)])
     assert "bye" in _allowed(b, towninfo)
+
+
+@pytest.mark.parametrize("thanks", ["thankyou()", "ack()", "affirm()"])
+def test_a_thank_you_or_an_ok_after_an_answer_does_not_open_bye(towninfo, driven, thanks):
+    """Issue 11's trace: KTD-Q trained with a user who thanks only when done closed on the act-checker user's
+    thank-you (or ok) after the first answer, with its other requests still to come (67 of 80 failed test
+    dialogues). The user has not said it is done; it is asked (reqmore) instead, and bye opens on its answer."""
+    b = driven(towninfo, SOUTH_CHINESE + [(OFFER, [("request(phone)", 0.9)])])
+    phone = towninfo.db.by_name("the little wok")["phone"]
+    b.observe_system_act(f"inform(name=the little wok,phone={phone})")
+    b.update(None, [(thanks, 0.9)])
+    assert "bye" not in _allowed(b, towninfo) and "reqmore" in _allowed(b, towninfo)
+    for reply in ("negate()", "bye()", "thankyou()|bye()"):
+        c = driven(towninfo, SOUTH_CHINESE + [(OFFER, [("request(phone)", 0.9)]),
+                                              (f"inform(name=the little wok,phone={phone})", [(thanks, 0.9)]),
+                                              ("reqmore()", [(reply, 0.9)])])
+        assert "bye" in _allowed(c, towninfo), reply
 
 
 def test_bye_waits_for_the_requests_to_be_answered(towninfo, driven):
@@ -98,7 +137,7 @@ def test_bye_waits_for_the_requests_to_be_answered(towninfo, driven):
     b.update(None, [("thankyou()", 0.9)])
     assert "bye" not in _allowed(b, towninfo)  # the phone is still owed
     b.observe_system_act(f"inform(name=the little wok,phone={towninfo.db.by_name('the little wok')['phone']})")
-    b.update(None, [("thankyou()", 0.9)])
+    b.update(None, [("thankyou()|bye()", 0.9)])
     assert "bye" in _allowed(b, towninfo)
 
 
