@@ -1,7 +1,8 @@
 """Time per KTD-Q / KTD-SARSA update against the parameter count: square-root form vs. the naive dense form.
 
 The naive ("before") step is the textbook one: P ← (1+η)P, a fresh Cholesky of (p+λ)P, 2p+1 dense sigma
-points pushed through g, the Kalman correction P − P_r K Kᵀ. Run: ``.venv/bin/python bench/ktd.py``
+points pushed through g, the Kalman correction P − P_r K Kᵀ. Times are process CPU time, so run
+with one BLAS thread: ``OMP_NUM_THREADS=1 .venv/bin/python bench/ktd.py``
 (``--sizes 100 200 --repeats 50`` for a quick look).
 """
 
@@ -30,10 +31,11 @@ def transitions(n, n_actions, k, rng):
 
 
 def per_update(fn, data):
-    t0 = time.perf_counter()
+    """Process CPU seconds per call (steadier than wall time on a shared machine; one BLAS thread assumed)."""
+    t0 = time.process_time()
     for d in data:
         fn(*d)
-    return (time.perf_counter() - t0) / len(data)
+    return (time.process_time() - t0) / len(data)
 
 
 def bench(p, n_actions, repeats, rng):
@@ -77,7 +79,7 @@ def main() -> None:
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cpu, "
           f"python {platform.python_version()}, numpy {np.__version__}, "
           f"OMP/BLAS threads={os.environ.get('OMP_NUM_THREADS', 'default')}")
-    print(f"A = {args.actions}; ms per update (square-root | naive dense with a fresh Cholesky)")
+    print(f"A = {args.actions}; process CPU ms per update (square-root | naive dense with a fresh Cholesky)")
     print(f"{'p':>6} {'KTD-Q':>9} {'naive':>9} {'speedup':>8} {'KTD-SARSA':>10} {'naive':>9} {'speedup':>8}")
     for p in args.sizes:
         dim, t_q, t_nq, t_s, t_ns = bench(p, args.actions, args.repeats, rng)

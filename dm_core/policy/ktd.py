@@ -91,13 +91,23 @@ class KTDConfig:
 
 
 def chol_downdate(chol: np.ndarray, w: np.ndarray, rest: float, col_block: int = 32) -> np.ndarray:
-    """Cholesky factor of L(I − w wᵀ)Lᵀ, given ``rest`` = 1 − |w|² (> 0), as L·M in O(p²).
+    """Cholesky factor of L(I − w wᵀ)Lᵀ, given ``rest`` = 1 − |w|² (> 0), as L·M in O(p²) (a new array)."""
+    out = np.zeros_like(chol)
+    _downdate_into(chol, w, rest, out, col_block=col_block)
+    return out
 
+
+def _downdate_into(chol: np.ndarray, w: np.ndarray, rest: float, out: np.ndarray, scale: float = 1.0,
+                   col_block: int = 32) -> np.ndarray:
+    """Write ``scale``·L·M (the factor of ``scale``²·L(I − w wᵀ)Lᵀ) into ``out`` and return L·w.
+
+    ``out`` must be another p×p array whose strict upper triangle is zero (it is left as it is).
     M is lower-triangular with M_jj = d_j = √(t_j/t_{j−1}) and M_ij = −w_i e_j (i > j), e_j = w_j/√(t_{j−1} t_j),
     where t_j = 1 − Σ_{i≤j} w_i², computed from the end as ``rest`` + Σ_{i>j} w_i² to keep small t accurate.
     M is semiseparable, so on a block J of columns (L·M)[:, J] = L[:, J] M[J, J] − (Σ_{K>J} L[:, K] w_K) e_Jᵀ:
     one small matrix product per block, over the rows where L[:, J] is nonzero, with the rank-one term
-    folded in as an extra column; the running sum over later blocks is a matrix-vector product per block.
+    folded in as an extra column; the running sum over later blocks is a matrix-vector product per block,
+    and after the first block it is L·w, which the gain needs (so the learner never forms L·b over all of L).
     """
     p = len(w)
     w2 = w * w
@@ -105,6 +115,9 @@ def chol_downdate(chol: np.ndarray, w: np.ndarray, rest: float, col_block: int =
     t_prev = t + w2
     d = np.sqrt(t / t_prev)
     ne = -(w / np.sqrt(t * t_prev))
+    if scale != 1.0:
+        d *= scale
+        ne *= scale
     n = col_block
     first = p - (p - 1) // n * n
     nb = (p - first) // n
@@ -121,7 +134,6 @@ def chol_downdate(chol: np.ndarray, w: np.ndarray, rest: float, col_block: int =
     head[:first] *= _strict_lower(first)
     head.flat[:first * (first + 1):first + 1] = d[:first]
     head[first] = ne[:first]
-    out = np.empty_like(chol)
     acc = np.zeros(p)
     buf = np.empty((p, n + 1))
     for b in range(nb, -1, -1):
@@ -130,10 +142,14 @@ def chol_downdate(chol: np.ndarray, w: np.ndarray, rest: float, col_block: int =
         a[:, :k] = chol[j0:, j0:j0 + k]
         a[:, k] = acc[j0:]
         np.matmul(a, head if b == 0 else blocks[b - 1], out=out[j0:, j0:j0 + k])
-        out[:j0, j0:j0 + k] = 0.0
-        if b:
-            acc[j0:] += a[:, :k] @ w[j0:j0 + k]
-    return out
+        acc[j0:] += a[:, :k] @ w[j0:j0 + k]
+    return acc
+
+
+def _all_finite(a: np.ndarray) -> bool:
+    """Whether every entry is finite: one sum (finite only if every term is), the entry-wise test only when the sum
+    is not (overflow of finite terms)."""
+    return bool(np.isfinite(a.sum()) or np.isfinite(a).all())
 
 
 _STRICT_LOWER: dict[int, np.ndarray] = {}
@@ -150,7 +166,12 @@ def _strict_lower(n: int) -> np.ndarray:
 
 
 class KalmanTD:
-    """Shared state and algebra of KTD-Q and KTD-SARSA: θ, the Cholesky factor L of P, and n_updates."""
+    """Shared state and algebra of KTD-Q and KTD-SARSA: θ, the Cholesky factor L of P, and n_updates.
+
+    An accepted update writes the new L into a second p×p array and makes it ``chol``; the array it replaces
+    becomes the output of the next update (two buffers in turn, so a large p allocates and zeroes nothing per
+    update). So ``chol`` is overwritten two updates later: copy it to keep it.
+    """
 
     kind: ClassVar[str] = ""
     _kinds: ClassVar[dict[str, type["KalmanTD"]]] = {}
@@ -170,6 +191,8 @@ class KalmanTD:
         self.theta = np.zeros(self.dim)
         self.chol = np.sqrt(self.config.prior_var) * np.eye(self.dim)
         self.n_updates = 0
+        self._spare: np.ndarray | None = None  # the next update's output: zero above the diagonal
+        self._made: np.ndarray | None = None   # the last L an update wrote (reused once it is replaced)
 
     @property
     def cov(self) -> np.ndarray:
@@ -188,12 +211,15 @@ class KalmanTD:
             raise ValueError(f"action {a} out of range [0, {self.n_actions})")
         return i
 
-    def _block_image(self, chol: np.ndarray, psi: np.ndarray, a: int) -> np.ndarray:
-        """Lᵀφ(s,a) = L[block a]ᵀψ, using that L is lower-triangular (columns past the block are zero)."""
+    def _block_image(self, chol: np.ndarray, psi: np.ndarray, a: int, scale: float = 1.0) -> np.ndarray:
+        """``scale``·Lᵀφ(s,a) = ``scale``·L[block a]ᵀψ, using that L is lower-triangular (columns past the block
+        are zero)."""
         k = self.n_features
         out = np.zeros(self.dim)
         end = (a + 1) * k
         out[:end] = psi @ chol[a * k:end, :end]
+        if scale != 1.0:
+            out[:end] *= scale
         return out
 
     def _images(self, chol: np.ndarray, psi: np.ndarray, actions: np.ndarray | None = None) -> np.ndarray:
@@ -227,24 +253,31 @@ class KalmanTD:
         z = rng.standard_normal(self.dim)
         return self.theta.reshape(self.n_actions, self.n_features) @ x + self._images(self.chol, x) @ z
 
-    def _predicted_chol(self) -> np.ndarray:
+    def _scale(self) -> float:
+        """The prediction P ← (1+η)P as a factor s of L (L ← s·L), which the images and the downdate apply."""
         eta = self.config.eta
-        return self.chol * np.sqrt(1.0 + eta) if eta > 0 else self.chol
+        return float(np.sqrt(1.0 + eta)) if eta > 0 else 1.0
 
-    def _correct(self, chol: np.ndarray, reward: float, r_hat: float, p_r: float, b: np.ndarray,
+    def _correct(self, scale: float, reward: float, r_hat: float, p_r: float, b: np.ndarray,
                  rest: float) -> bool:
-        """Apply θ += L b (r − r̂)/P_r and L ← chol(P − P_r K Kᵀ), or refuse; ``rest`` = P_r·(1 − |w|²)."""
+        """Apply θ += L b (r − r̂)/P_r and L ← chol(P − P_r K Kᵀ) with L the predicted factor ``scale``·``chol``,
+        or refuse; ``rest`` = P_r·(1 − |w|²). L·b comes out of the downdate (√P_r·s·L w)."""
         with np.errstate(all="ignore"):
             if not (np.isfinite(p_r) and p_r > 0 and np.isfinite(r_hat) and np.isfinite(rest)):
                 return self._refuse("innovation variance not finite and positive")
             frac = rest / p_r
             if not frac > self.config.jitter:
                 return self._refuse(f"downdate would lose positive-definiteness (1-|w|^2 = {frac:.3g})")
-            theta = self.theta + (chol @ b) * ((reward - r_hat) / p_r)
-            new_chol = chol_downdate(chol, b / np.sqrt(p_r), frac)
-            if not (np.isfinite(theta).all() and np.isfinite(new_chol).all()):
+            out = self._spare
+            if out is None or out is self.chol or out.shape != self.chol.shape:
+                out = self._spare = np.zeros_like(self.chol)
+            sqrt_pr = np.sqrt(p_r)
+            lw = _downdate_into(self.chol, b / sqrt_pr, frac, out, scale)
+            theta = self.theta + lw * (scale * sqrt_pr * ((reward - r_hat) / p_r))
+            if not (np.isfinite(theta).all() and _all_finite(out)):
                 return self._refuse("non-finite result")
-        self.theta, self.chol = theta, new_chol
+        old, self.theta, self.chol = self.chol, theta, out
+        self._spare, self._made = (old if old is self._made else None), out
         self.n_updates += 1
         return True
 
@@ -252,11 +285,11 @@ class KalmanTD:
         log.warning("%s update %d refused: %s; state unchanged", self.kind, self.n_updates + 1, why)
         return False
 
-    def _linear_step(self, chol: np.ndarray, reward: float, r_hat: float, b: np.ndarray) -> bool:
+    def _linear_step(self, scale: float, reward: float, r_hat: float, b: np.ndarray) -> bool:
         p_n = self.config.obs_noise
         with np.errstate(all="ignore"):
             p_r = float(b @ b) + p_n
-        return self._correct(chol, reward, r_hat, p_r, b, p_n)
+        return self._correct(scale, reward, r_hat, p_r, b, p_n)
 
     def update(self, psi: Any, action: int, reward: float, psi_next: Any = None, mask_next: Any = None,
                terminal: bool = False, next_action: int | None = None, next_advice: Any = None) -> bool:
@@ -353,19 +386,21 @@ class KTDQ(KalmanTD):
                 and (offset is None or np.isfinite(offset).all())):
             return self._refuse("non-finite reward, features or advice")
         cfg = self.config
-        chol = self._predicted_chol()
+        s = self._scale()
         theta = self.theta.reshape(self.n_actions, self.n_features)
-        u = self._block_image(chol, x, a)
+        u = self._block_image(self.chol, x, a, s)
         q_sa = float(theta[a] @ x)
         if xn is None:
-            return self._linear_step(chol, reward, q_sa, u)
+            return self._linear_step(s, reward, q_sa, u)
         g = cfg.gamma
         if len(allowed) == 1:
             b = int(allowed[0])
-            return self._linear_step(chol, reward, q_sa - g * (float(theta[b] @ xn) + offset[b]),
-                                     u - g * self._block_image(chol, xn, b))
+            return self._linear_step(s, reward, q_sa - g * (float(theta[b] @ xn) + offset[b]),
+                                     u - g * self._block_image(self.chol, xn, b, s))
         with np.errstate(all="ignore"):
-            v = self._images(chol, xn, allowed)
+            v = self._images(self.chol, xn, allowed)
+            if s != 1.0:
+                v *= s
             q_next = theta[allowed] @ xn
             if next_advice is not None:
                 q_next = q_next + offset[allowed]
@@ -383,7 +418,7 @@ class KTDQ(KalmanTD):
             p_r = wc0 * e0 ** 2 + wi * (ep @ ep + em @ em) + cfg.obs_noise
             rest = wc0 * e0 ** 2 + 0.5 * wi * float((ep + em) @ (ep + em)) + cfg.obs_noise
             b = (c * wi) * (rp - rm)
-        return self._correct(chol, float(reward), float(r_hat), float(p_r), b, float(rest))
+        return self._correct(s, float(reward), float(r_hat), float(p_r), b, float(rest))
 
 
 class KTDSARSA(KalmanTD):
@@ -404,12 +439,12 @@ class KTDSARSA(KalmanTD):
         if not (np.isfinite(reward) and np.isfinite(x).all() and (xn is None or np.isfinite(xn).all())
                 and np.isfinite(offset)):
             return self._refuse("non-finite reward, features or advice")
-        chol = self._predicted_chol()
+        s = self._scale()
         theta = self.theta.reshape(self.n_actions, self.n_features)
-        b = self._block_image(chol, x, a)
+        b = self._block_image(self.chol, x, a, s)
         r_hat = float(theta[a] @ x)
         if xn is not None:
             g = self.config.gamma
-            b = b - g * self._block_image(chol, xn, an)
+            b = b - g * self._block_image(self.chol, xn, an, s)
             r_hat -= g * (float(theta[an] @ xn) + offset)
-        return self._linear_step(chol, float(reward), r_hat, b)
+        return self._linear_step(s, float(reward), r_hat, b)

@@ -92,6 +92,57 @@ def test_square_root_ktdq_matches_the_dense_reference(rng, eta):
     assert np.allclose(learner.chol, np.tril(learner.chol)) and (np.diag(learner.chol) > 0).all()
 
 
+@pytest.mark.parametrize("conditioning", ["well", "ill"])
+def test_1000_ktdq_updates_over_several_column_blocks_match_the_dense_reference(conditioning):
+    """p = 80 spans three column blocks of the downdate (16 + 2 × 32); ill-conditioned: feature scales 1e-3..1e2
+    and η > 0, so P's condition number grows to ~1e7. θ and P stay within 1e-9 of the textbook step (relative to
+    their largest entry) after 1000 updates with masks and terminals."""
+    rng = np.random.default_rng(11)
+    n_actions, k = 4, 20
+    ill = conditioning == "ill"
+    scales = np.logspace(-3, 2, k) if ill else np.ones(k)
+    cfg = KTDConfig(gamma=0.95, eta=1e-3 if ill else 0.0)
+    learner = KTDQ(n_actions, k, cfg)
+    theta, cov = np.zeros(n_actions * k), cfg.prior_var * np.eye(n_actions * k)
+    for _ in range(1000):
+        x = (rng.random(k) < 0.3) * rng.standard_normal(k) * scales
+        xn = (rng.random(k) < 0.3) * rng.standard_normal(k) * scales
+        x[0] = xn[0] = 1.0
+        a = int(rng.integers(n_actions))
+        mask = rng.random(n_actions) < 0.5
+        mask[rng.integers(n_actions)] = True
+        terminal = rng.random() < 0.1
+        r = x[1] - x[2] + rng.normal()
+        assert learner.update(x, a, r, xn, mask, terminal)
+        h_next = None if terminal else np.stack([block(xn, b, n_actions) for b in np.flatnonzero(mask)], axis=1)
+        theta, cov = dense_ktd_step(theta, cov, block(x, a, n_actions), h_next, r, cfg)
+    if ill:
+        assert np.linalg.cond(cov) > 1e6
+    assert np.abs(learner.theta - theta).max() <= 1e-9 * np.abs(theta).max()
+    assert np.abs(learner.cov - cov).max() <= 1e-9 * np.abs(cov).max()
+    assert np.array_equal(learner.chol, np.tril(learner.chol)) and (np.diag(learner.chol) > 0).all()
+
+
+def test_the_downdate_writes_into_the_array_the_previous_update_replaced_and_no_other():
+    """Two buffers in turn: the factor an update replaced is the next update's output, and a factor set from outside
+    (a restored state) is never written into."""
+    rng = np.random.default_rng(12)
+    learner = KTDSARSA(2, 3)
+    given = learner.chol
+    seen = []
+    for _ in range(4):
+        assert learner.update(rng.normal(size=3), 0, 1.0, terminal=True)
+        seen.append(learner.chol)
+    assert not any(c is given for c in seen) and seen[2] is seen[0] and seen[3] is seen[1]
+    np.testing.assert_array_equal(given, np.sqrt(learner.config.prior_var) * np.eye(6))
+    restored = KalmanTD.from_bytes(learner.to_bytes())
+    kept = restored.chol.copy()
+    own = restored.chol
+    for _ in range(3):
+        restored.update(rng.normal(size=3), 1, 0.0, terminal=True)
+    np.testing.assert_array_equal(own, kept)
+
+
 def test_ktdsarsa_matches_the_dense_reference(rng):
     n_actions, k = 2, 3
     cfg = KTDConfig(gamma=0.8, eta=1e-2)
