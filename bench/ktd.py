@@ -38,7 +38,7 @@ def per_update(fn, data):
     return (time.process_time() - t0) / len(data)
 
 
-def bench(p, n_actions, repeats, rng):
+def bench(p, n_actions, repeats, rng, naive=True):
     k = p // n_actions
     cfg = KTDConfig(eta=1e-3)
     data = transitions(repeats, n_actions, k, rng)
@@ -62,6 +62,8 @@ def bench(p, n_actions, repeats, rng):
         h = blk(x, a) - cfg.gamma * blk(xn, an)
         state["theta"], state["cov"] = dense_ktd_step(state["theta"], state["cov"], h, None, r, cfg)
 
+    if not naive:
+        return dim, t_q, float("nan"), t_s, float("nan")
     n_naive = max(5, repeats // 4)
     t_nq = per_update(nq, data[:n_naive])
     state.update(theta=np.zeros(dim), cov=cfg.prior_var * np.eye(dim))
@@ -74,6 +76,7 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="+", default=[100, 200, 370, 600, 1000])
     ap.add_argument("--actions", type=int, default=10)
     ap.add_argument("--repeats", type=int, default=200)
+    ap.add_argument("--no-naive", action="store_true", help="time the square-root learners only")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cpu, "
@@ -82,7 +85,7 @@ def main() -> None:
     print(f"A = {args.actions}; process CPU ms per update (square-root | naive dense with a fresh Cholesky)")
     print(f"{'p':>6} {'KTD-Q':>9} {'naive':>9} {'speedup':>8} {'KTD-SARSA':>10} {'naive':>9} {'speedup':>8}")
     for p in args.sizes:
-        dim, t_q, t_nq, t_s, t_ns = bench(p, args.actions, args.repeats, rng)
+        dim, t_q, t_nq, t_s, t_ns = bench(p, args.actions, args.repeats, rng, naive=not args.no_naive)
         print(f"{dim:>6} {t_q * 1e3:>9.3f} {t_nq * 1e3:>9.3f} {t_nq / t_q:>7.1f}x "
               f"{t_s * 1e3:>10.3f} {t_ns * 1e3:>9.3f} {t_ns / t_s:>7.1f}x")
 
