@@ -34,8 +34,14 @@ def test_a_scratch_arm_runs_its_sessions_without_masks_and_the_default_arm_with_
     for name in ("masked", "scratch"):
         sid = start(client, condition=name)["session_id"]
         for i, acts in enumerate(["inform(type=restaurant,food=chinese)", "inform(pricerange=cheap)"]):
-            assert say(client, sid, f"{name}-{i}", acts=acts).status_code == 200
+            reply = say(client, sid, f"{name}-{i}", acts=acts)
+            if reply.status_code == 409 and name == "scratch":  # bye is open from scratch: a new session's random
+                break                                             # seed may have the untrained policy close at once
+            assert reply.status_code == 200
         log = client.get(f"/api/v1/admin/sessions/{sid}", headers=ADMIN).json()
+        assert log["turns"][1:], "the arm answered no turn"
+        if len(log["turns"]) < 3:
+            assert log["turns"][-1]["system_act"] == "bye()"
         masks[name] = [[c["allowed"] for c in t["candidates"]] for t in log["turns"][1:]]
     assert all(all(m) for m in masks["scratch"])  # every action open, bye included
     assert not any(all(m) for m in masks["masked"])
