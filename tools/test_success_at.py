@@ -11,18 +11,16 @@ import sys
 from pathlib import Path
 
 from dm_core.experiments.config import load_study
-from dm_core.experiments.report import format_mean, load_runs
+from dm_core.experiments.report import format_mean, load_runs, values_at
 
 
 def main(argv: list[str]) -> int:
     config, run_dir, at = argv[0], Path(argv[1]), int(argv[2])
     study = load_study(config)
     for (setting, label), r in load_runs(study, run_dir).items():
-        if at not in r.test_at:
-            print(f"{setting} {label}: no greedy test at {at}")
-            continue
-        col = list(r.test_at).index(at)
-        print(f"{setting} {label}: {format_mean(r.test['test_success'][:, col], pct=True)}")
+        values = values_at(r, at, "test_success")
+        print(f"{setting} {label}: " + (f"no greedy test at {at}" if values is None
+                                        else format_mean(values, pct=True)))
     return 0
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import time
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -94,7 +95,8 @@ def _window(arr: np.ndarray, end: int, width: int) -> np.ndarray:
     return arr[:, max(0, end - width):end].mean(axis=1)
 
 
-def _test_at(r: Runs, c: int, field: str) -> np.ndarray | None:
+def values_at(r: Runs, c: int, field: str) -> np.ndarray | None:
+    """The per-seed values of a test field at checkpoint ``c`` (None if the runs have no test there)."""
     hit = np.flatnonzero(r.test_at == c)
     return r.test[field][:, hit[0]] if hit.size else None
 
@@ -169,8 +171,8 @@ def _final_test_table(runs: dict[tuple[str, str], Runs], setting: Setting, prese
         if not r.test_at.size:
             continue
         c = int(r.test_at[-1])
-        ret, turns = _test_at(r, c, "test_return"), _test_at(r, c, "test_turns")
-        ref = _test_at(rb, c, "test_return") if tested and lab != base else None
+        ret, turns = values_at(r, c, "test_return"), values_at(r, c, "test_turns")
+        ref = values_at(rb, c, "test_return") if tested and lab != base else None
         p = f" {'' if ref is None else _p(ret, ref)} |" if tested else ""
         rows.append(f"| {lab} | {c} | {format_mean(ret)} | {format_mean(turns)} |{p}")
     if not rows:
@@ -225,7 +227,7 @@ def _main_table(study: Study, runs: dict[tuple[str, str], Runs], setting: Settin
         r = runs[(setting.key, lab)]
         cells = []
         for c in cps:
-            t = _test_at(r, c, "test_success")
+            t = values_at(r, c, "test_success")
             if t is None:
                 learning_cells = True
                 cells.append(format_mean(_window(r.learn["success"], c, 100), pct=True) + "ᴸ")
@@ -264,7 +266,7 @@ def _difference_tables(study: Study, runs: dict[tuple[str, str], Runs], setting:
     for lab in others:
         r = runs[(setting.key, lab)]
         for c in cps:
-            a, b = _test_at(r, c, "test_success"), _test_at(rb, c, "test_success")
+            a, b = values_at(r, c, "test_success"), values_at(rb, c, "test_success")
             kind, stuck = "test", None
             if a is None or b is None:
                 a, b, kind = _window(r.learn["success"], c, 100), _window(rb.learn["success"], c, 100), "learning"
@@ -300,9 +302,9 @@ def _difference_tables(study: Study, runs: dict[tuple[str, str], Runs], setting:
             lines.append(f"| {lab} | {100 * (a.mean() - auc_b.mean()):+.1f} | {t:.2f} | {p:.3g} | {pa:.3g} | "
                          f"{cohens_d(a, auc_b):.2f} |")
         lines.append("")
-    ref400 = _test_at(rb, 400, "test_success")
-    if ref400 is not None:
-        target = rb.test["test_success"].mean(axis=0)[list(rb.test_at).index(400)]  # as the means below are summed
+    at400 = np.flatnonzero(rb.test_at == 400)
+    if at400.size:
+        target = rb.test["test_success"].mean(axis=0)[at400[0]]  # summed as the means below are
         lines += [f"Dialogues needed to reach `{base}`'s mean test success at 400 ({100 * target:.1f}%):", ""]
         for lab in present:
             r = runs[(setting.key, lab)]
@@ -318,7 +320,7 @@ def _verdict(study: Study, runs: dict[tuple[str, str], Runs], setting: Setting, 
     """The protocol's primary family (each condition's success AUC over 0–400 and greedy test success at the
     primary checkpoints, against ``base``), Holm-corrected together, and its support/refute rule (``[verdict]``;
     docs/protocols/e1-his-scratch.md §11)."""
-    rule = study.verdict or {}
+    rule = study.verdict
     rb = runs[(setting.key, base)]
     others = [lab for lab in present if lab != base]
     if not others or not _enough(rb, *(runs[(setting.key, lab)] for lab in others)):
@@ -328,7 +330,7 @@ def _verdict(study: Study, runs: dict[tuple[str, str], Runs], setting: Setting, 
     for lab in others:
         r = runs[(setting.key, lab)]
         outcomes = [("AUC 0–400", _window(r.learn["success"], 400, 400), _window(rb.learn["success"], 400, 400))]
-        outcomes += [(f"test at {c}", _test_at(r, c, "test_success"), _test_at(rb, c, "test_success"))
+        outcomes += [(f"test at {c}", values_at(r, c, "test_success"), values_at(rb, c, "test_success"))
                      for c in rule["primary"]]
         for name, a, b in outcomes:
             if a is None or b is None:
@@ -381,10 +383,7 @@ def _verdict(study: Study, runs: dict[tuple[str, str], Runs], setting: Setting, 
 
 def _unit_codes(runs: dict[tuple[str, str], Runs]) -> str:
     """Which code versions the units ran on, with their counts (each unit's ``.json`` records it)."""
-    counts: dict[str, int] = {}
-    for r in runs.values():
-        for c in r.code:
-            counts[c or "not recorded"] = counts.get(c or "not recorded", 0) + 1
+    counts = Counter(c or "not recorded" for r in runs.values() for c in r.code)
     return "units run on " + ", ".join(f"{c} ({n})" for c, n in sorted(counts.items()))
 
 
