@@ -8,6 +8,7 @@ bye, on a user bye (the system replies ``bye()``), or after ``max_turns`` system
 
 from __future__ import annotations
 
+import functools
 import inspect
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Sequence
@@ -71,23 +72,16 @@ class SystemTurn:
                    explored=bool(d.get("explored", False)))
 
 
-_ACCEPTS: dict[tuple[Any, str], bool] = {}
-
-
 def _accepts_context(fn: Any, name: str = "context") -> bool:
     """Whether ``fn`` takes a parameter ``name`` (cached per underlying function: a signature does not change)."""
-    key = (getattr(fn, "__func__", fn), name)
+    func = getattr(fn, "__func__", fn)  # a bound method's function: its parameters hold ``name`` if the method's do
     try:
-        found = _ACCEPTS.get(key)
-    except TypeError:  # an unhashable callable
-        return _signature_has(fn, name)
-    if found is None:
-        if len(_ACCEPTS) >= 256:  # callables made per dialogue would otherwise pile up
-            _ACCEPTS.clear()
-        found = _ACCEPTS[key] = _signature_has(fn, name)
-    return found
+        return _signature_has(func, name)
+    except TypeError:  # an unhashable callable: not cached
+        return _signature_has.__wrapped__(func, name)
 
 
+@functools.lru_cache(maxsize=256)  # bounded: callables made per dialogue would otherwise pile up
 def _signature_has(fn: Any, name: str) -> bool:
     try:
         return name in inspect.signature(fn).parameters
