@@ -18,7 +18,6 @@ import hashlib
 import os
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -38,9 +37,7 @@ def run_once(domain_name: str, dialogues: int, seed: int,
              action_set: str = "his") -> tuple[float, float, float, int, str]:
     """(training dialogues/s wall, the same on CPU time, greedy dialogues/s, training turns, fingerprint)."""
     domain = load_domain(domain_name)
-    cond = get_condition("baseline")
-    if action_set != cond.action_set:
-        cond = replace(cond, action_set=action_set)
+    cond = get_condition("baseline", action_set=action_set)
     agent = build_agent(cond, domain)
     policy = agent.policy
     t0, c0 = time.perf_counter(), time.process_time()
