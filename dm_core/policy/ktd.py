@@ -233,12 +233,10 @@ class KalmanTD:
 
     def _block_images(self, chol: np.ndarray, psi: np.ndarray, actions: np.ndarray | None = None) -> np.ndarray:
         """``_images`` block by block as ``_block_image``: the same values as ``psi @ L.reshape(A, F, p)``."""
-        k = self.n_features
         rows = range(self.n_actions) if actions is None else np.asarray(actions).tolist()
-        out = np.zeros((len(rows), self.dim))
+        out = np.empty((len(rows), self.dim))
         for i, a in enumerate(rows):
-            end = (a + 1) * k
-            out[i, :end] = psi @ chol[a * k:end, :end]
+            out[i] = self._block_image(chol, psi, a)
         return out
 
     def q_values(self, psi: Any) -> tuple[np.ndarray, np.ndarray]:
