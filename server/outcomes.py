@@ -54,7 +54,8 @@ def learn(svc: TrialService, s: Session, sess: SessionRecord, info: ConditionInf
     logs = cond is not None and not cond.frozen
     if logs:  # shape on the condition's learning state at the log's head, which this transition then extends
         svc.learning.sync(s, rt, cond.head_seq)
-    shaped = _shape(rt, replaying, rows, start, k, reward, appraisal, next_features, terminal, next_action, learn=logs)
+    shaped = _shape(rt, fitted, replaying, rows, start, k, reward, appraisal, next_features, terminal, next_action,
+                    learn=logs)
     values: dict[str, Any] = {"reward": reward, "shaped_reward": shaped.reward if _finite(shaped.reward) else None,
                               "appraisal": appraisal}
     if shaped.potential is not None:
@@ -97,12 +98,13 @@ def finalize(svc: TrialService, s: Session, sess: SessionRecord, info: Condition
     svc.metrics.ended.labels(info.config.name, "success" if success else "failure").inc()
 
 
-def _shape(rt: Runtime, shaper: Any, rows: Any, start: Any, k: int, reward: float, appraisal: int | None,
-           next_features: Any, terminal: bool, next_action: int | None, learn: bool) -> engine.Shaped:
-    """Transition k's shaping (``start`` is turn k): with the condition's fitted potential (B, C), the session
-    resumed at the potential its turn k was entered with; otherwise with ``shaper``, a fresh one that replays the
-    session's earlier transitions ``rows`` (turns 0..k; both None when the condition has no shaping)."""
-    if rt.shaper is not None and rt.shaper.fitted:
+def _shape(rt: Runtime, fitted: bool, shaper: Any, rows: Any, start: Any, k: int, reward: float,
+           appraisal: int | None, next_features: Any, terminal: bool, next_action: int | None,
+           learn: bool) -> engine.Shaped:
+    """Transition k's shaping (``start`` is turn k): with the condition's fitted potential (B, C; ``fitted``), the
+    session resumed at the potential its turn k was entered with; otherwise with ``shaper``, a fresh one that
+    replays the session's earlier transitions ``rows`` (turns 0..k; both None when the condition has no shaping)."""
+    if fitted:
         return engine.shape_fitted(rt.shaper, start.potential, reward, appraisal, start.features, next_features,
                                    terminal, start.action_index, next_action, learn)
     if shaper is None:
