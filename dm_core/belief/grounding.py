@@ -16,6 +16,7 @@ from dm_core.belief.acts_info import SystemActInfo, UserActInfo
 STATES = ("none", "informed", "grounded", "denied", "requested")
 NONE, INFORMED, GROUNDED, DENIED, REQUESTED = range(len(STATES))
 STATE_INDEX = {s: i for i, s in enumerate(STATES)}
+SPOKEN_STATES = (INFORMED, GROUNDED, DENIED)  # the user has spoken about the slot (the summary's ``SPOKEN``)
 _IDENTITY = np.arange(len(STATES), dtype=np.int8)
 _IMPLICIT = np.array([NONE, GROUNDED, GROUNDED, DENIED, REQUESTED], dtype=np.int8)
 

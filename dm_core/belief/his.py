@@ -23,6 +23,7 @@ from dm_core.domain import DONTCARE, Domain
 
 NULL_ACT = "null()"
 _HARD_CAP = 4
+_SPOKEN = np.isin(np.arange(len(grounding.STATES)), grounding.SPOKEN_STATES)  # grounding state -> user spoke
 
 
 def _run_starts(sorted_keys: np.ndarray) -> np.ndarray:
@@ -74,6 +75,7 @@ class HISBelief:
         self._sys: SystemActInfo = read_system_act("")
         self._fresh = False
         self._described: list[tuple[float, dict, dict, str, dict]] = []
+        self._masses: dict[str, dict[str, float]] | None = None
         n_states = len(grounding.STATES)
         if n_states ** n_slots > 2 ** 40:
             raise ValueError("too many slots for the grounding-history key")
@@ -225,8 +227,13 @@ class HISBelief:
 
     # --- partitions and hypotheses ------------------------------------------------------------------
 
-    def _split(self, slot: str, value: str) -> None:
+    def _changed(self) -> None:
+        """Forget what was computed from the hypotheses (their descriptions, the slot masses): they change."""
         self._described = []
+        self._masses = None
+
+    def _split(self, slot: str, value: str) -> None:
+        self._changed()
         for parents, children, frac in self.parts.split(slot, value):
             child_of = np.full(len(self.parts), -1, dtype=np.int64)
             child_of[parents] = children
@@ -254,7 +261,7 @@ class HISBelief:
 
     def _finish(self, part: np.ndarray, hist: np.ndarray, mass: np.ndarray, uact: np.ndarray) -> None:
         """Merge, cap and recombine the hypotheses (part, hist, mass, uact) and keep them, best first."""
-        self._described = []
+        self._changed()
         pmass = np.bincount(part, weights=mass, minlength=len(self.parts))
         if self.parts.maybe_empty:
             empty = self.parts.prior() <= 0.0
@@ -300,6 +307,31 @@ class HISBelief:
                              {s: states[x] for s, x in zip(slots, self._hist[i].tolist())}))
         return [Hypothesis(prob=p, goal=dict(g), excluded=dict(e), last_user_act=u, grounding=dict(h))
                 for p, g, e, u, h in done[:n]]
+
+    def slot_masses(self) -> dict[str, dict[str, float]]:
+        """Each informable slot's belief: the mass of each of its values (``dontcare`` included) over the hypotheses
+        in which the user spoke about the slot (``grounding.SPOKEN_STATES``), values in the order the hypotheses,
+        best first, first give them. The sums are those of adding the hypotheses' masses one by one, in order.
+        Computed once per belief state (until the next split or update); a fresh copy each call."""
+        if self._masses is None:
+            self._masses = self._slot_masses()
+        return {s: dict(m) for s, m in self._masses.items()}
+
+    def _slot_masses(self) -> dict[str, dict[str, float]]:
+        sp = self.space
+        fixed = self.parts.fixed[self._part]
+        rows, slots = np.nonzero((fixed >= 0) & _SPOKEN[self._hist])  # hypothesis by hypothesis, best first
+        out: dict[str, dict[str, float]] = {s: {} for s in sp.slots}
+        if rows.size == 0:
+            return out
+        cols = sp.offsets[slots] + fixed[rows, slots]
+        # bincount adds each column's weights one by one in input order: the hypotheses' order
+        mass = np.bincount(cols, weights=self._mass[rows], minlength=sp.width)
+        present, first = np.unique(cols, return_index=True)
+        col_slot = sp.column_slot
+        for c in present[np.argsort(first, kind="stable")].tolist():
+            out[sp.slots[col_slot[c]]][sp.column_value[c]] = float(mass[c])
+        return out
 
     def partition_masses(self) -> np.ndarray:
         """Belief of every partition, in partition order."""

@@ -13,6 +13,10 @@ internals.
 - ``offered``: the name of the venue in focus (the last one offered), ``"none"`` after a no-match offer,
   None before any; ``offered_history``: every venue offered, in order; ``informed``: the slots the system has
   told about the venue in focus.
+
+Optional (not part of the protocol): ``slot_masses()``, slot → {value: mass} over the hypotheses in which the
+user spoke about the slot, exactly as ``goal.slot_beliefs`` sums them from ``hypotheses()``; a tracker that can
+compute it once per belief state (``HISBelief`` does) saves the summary and the ``pydial`` masks the sums.
 """
 
 from __future__ import annotations

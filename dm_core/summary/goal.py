@@ -91,7 +91,19 @@ def venue_matches(venue: Mapping[str, str] | None, h: GoalHypothesis | None, dom
 
 def slot_beliefs(belief: BeliefState, slots: Sequence[str]) -> dict[str, dict[str, float]]:
     """Each slot's belief: the mass of each of its values (``dontcare`` included) over the hypotheses in which the
-    user spoke about the slot; what is missing to 1 is "no value yet" (PyDial's ``**NONE**``)."""
+    user spoke about the slot; what is missing to 1 is "no value yet" (PyDial's ``**NONE**``).
+
+    A tracker that offers ``slot_masses()`` (the same sums for its slots, e.g. ``HISBelief``'s, computed once per
+    belief state) is read through it; otherwise the hypotheses are summed here (``hypothesis_slot_beliefs``)."""
+    own = getattr(belief, "slot_masses", None)
+    if own is None:
+        return hypothesis_slot_beliefs(belief, slots)
+    masses = own()
+    return {s: masses.get(s, {}) for s in slots}
+
+
+def hypothesis_slot_beliefs(belief: BeliefState, slots: Sequence[str]) -> dict[str, dict[str, float]]:
+    """``slot_beliefs`` by definition: every hypothesis' mass added to its values, one by one, best first."""
     out: dict[str, dict[str, float]] = {s: {} for s in slots}
     for h in belief.hypotheses():
         for s, v in h.goal.items():
