@@ -6,22 +6,6 @@ import numpy as np
 import pytest
 
 from dm_core.belief import grounding
-from dm_core.dialogue import Dialogue
-from dm_core.policy import ExpertPolicy
-from dm_core.simulation import UserSimulator
-
-
-def noisy_dialogues(domain, n=6, seed=0):
-    """Yield the dialogue after every system turn of ``n`` simulated dialogues at 30% error, 3-best."""
-    user = UserSimulator(domain, error_rate=0.3, nbest=3, rng=seed)
-    for k in range(n):
-        user.reset()
-        dlg = Dialogue(domain, ExpertPolicy(), rng=np.random.default_rng([seed, k]))
-        turn = dlg.start()
-        yield dlg
-        while not turn.ended:
-            turn = dlg.step(acts=user.reply(turn.act).nbest)
-            yield dlg
 
 
 def reference_partitions_dict(parts):
@@ -57,7 +41,7 @@ def same_grouping(a, b):
 
 
 @pytest.mark.parametrize("name", ["towninfo", "camrest"])
-def test_to_dict_equals_the_per_leaf_definition(name, request):
+def test_to_dict_equals_the_per_leaf_definition(name, request, noisy_dialogues):
     domain = request.getfixturevalue(name)
     sizes = set()
     for dlg in noisy_dialogues(domain):
@@ -72,7 +56,7 @@ def test_to_dict_equals_the_per_leaf_definition(name, request):
 
 
 @pytest.mark.parametrize("name", ["towninfo", "camrest"])
-def test_groups_without_groups_as_the_row_unique_does(name, request):
+def test_groups_without_groups_as_the_row_unique_does(name, request, noisy_dialogues):
     domain = request.getfixturevalue(name)
     checked = 0
     for dlg in noisy_dialogues(domain, n=3):

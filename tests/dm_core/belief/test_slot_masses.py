@@ -1,27 +1,11 @@
 """``HISBelief.slot_masses`` (vectorised, cached per belief state) against the per-hypothesis sum it replaces."""
 
-import numpy as np
 import pytest
 
 from dm_core.belief import HISBelief, grounding
-from dm_core.dialogue import Dialogue
 from dm_core.policy import ExpertPolicy, RandomPolicy
-from dm_core.simulation import UserSimulator
 from dm_core.summary import get_action_set
 from dm_core.summary.goal import SPOKEN, hypothesis_slot_beliefs, slot_beliefs
-
-
-def noisy_dialogues(domain, policy, n=4, seed=0):
-    """Yield the dialogue after every system turn of ``n`` simulated dialogues at 30% error, 3-best."""
-    user = UserSimulator(domain, error_rate=0.3, nbest=3, rng=seed)
-    for k in range(n):
-        user.reset()
-        dlg = Dialogue(domain, policy, rng=np.random.default_rng([seed, k]))
-        turn = dlg.start()
-        yield dlg
-        while not turn.ended:
-            turn = dlg.step(acts=user.reply(turn.act).nbest)
-            yield dlg
 
 
 def as_items(masses):
@@ -31,12 +15,12 @@ def as_items(masses):
 
 @pytest.mark.parametrize("name", ["towninfo", "camrest"])
 @pytest.mark.parametrize("policy", ["expert", "pydial"])
-def test_slot_masses_equal_the_sum_over_hypotheses_bit_for_bit(name, policy, request):
+def test_slot_masses_equal_the_sum_over_hypotheses_bit_for_bit(name, policy, request, noisy_dialogues):
     domain = request.getfixturevalue(name)
     pol = ExpertPolicy() if policy == "expert" else RandomPolicy(get_action_set("pydial", domain))
     slots = tuple(domain.informable)
     seen = 0
-    for dlg in noisy_dialogues(domain, pol):
+    for dlg in noisy_dialogues(domain, n=4, policy=pol):
         b = dlg.belief
         want = hypothesis_slot_beliefs(b, slots)
         assert as_items(b.slot_masses()) == as_items(want)  # floats compared with ==: the same additions in order
