@@ -225,7 +225,8 @@ class KalmanTD:
     def _images(self, chol: np.ndarray, psi: np.ndarray, actions: np.ndarray | None = None) -> np.ndarray:
         """Lᵀφ(s,b) for every action b (or each of ``actions``), as an (A, p) array. Past ``_BLOCKWISE_DIM``
         parameters block by block (``_block_images``), which skips the products over L's zeros and the actions not
-        asked for; below it one stacked product, which costs less than a Python loop. Both give the same bits."""
+        asked for; below it one stacked product, which costs less than a Python loop. Both give the same values up to
+        rounding (the same bits on some CPUs' BLAS kernels, not on all)."""
         if self.dim > _BLOCKWISE_DIM:
             return self._block_images(chol, psi, actions)
         out = psi @ chol.reshape(self.n_actions, self.n_features, self.dim)

@@ -185,8 +185,10 @@ def test_blocked_cholesky_downdate_agrees_with_a_fresh_factorisation(rng, p, col
 # ---- known answers ---------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("n_actions,n_features", [(10, 49), (16, 49), (33, 67), (3, 5)])
-def test_images_block_by_block_equal_the_full_product_bit_for_bit(rng, n_actions, n_features):
-    """Skipping the products over L's zeros leaves every image as the full product makes it, signs of zeros too."""
+def test_images_block_by_block_equal_the_full_product(rng, n_actions, n_features):
+    """Skipping the products over L's zeros leaves every image as the full product makes it, up to rounding: the
+    two are products of different shapes, and which BLAS kernel sums them (and in what order) depends on the CPU
+    (equal bit for bit on one Xeon host, not on another's OpenBLAS kernel). Past the triangle both are exactly 0."""
     learner = KTDQ(n_actions, n_features)
     p = learner.dim
     for _ in range(12):
@@ -195,9 +197,10 @@ def test_images_block_by_block_equal_the_full_product_bit_for_bit(rng, n_actions
         full = psi @ chol.reshape(n_actions, n_features, p)
         some = np.flatnonzero(rng.random(n_actions) < 0.4)
         for images in (learner._images, learner._block_images):  # the path the size takes, and the blockwise one
-            assert np.array_equal(images(chol, psi), full)
-            assert np.array_equal(np.signbit(images(chol, psi)), np.signbit(full))
-            assert np.array_equal(images(chol, psi, some), full[some])
+            got = images(chol, psi)
+            np.testing.assert_allclose(got, full, rtol=1e-12, atol=1e-12)
+            assert not any(got[a, (a + 1) * n_features:].any() for a in range(n_actions))
+            np.testing.assert_allclose(images(chol, psi, some), full[some], rtol=1e-12, atol=1e-12)
 
 
 def test_ktdsarsa_is_exact_bayesian_least_squares(rng):
