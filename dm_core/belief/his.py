@@ -122,6 +122,9 @@ class HISBelief:
                 self._split(slot, value)
             for name in user.names + user.denied_names:
                 self._split_on_venue(name)
+        tau = self.act_model.goal_change(sys_info, self.config.goal_change)
+        if tau > 0.0:
+            self._split_for_changes(nbest)
         n_parts, n = len(self.parts), len(nbest)
         lik = np.empty((n_parts, n))
         cache: dict = {}
@@ -129,7 +132,6 @@ class HISBelief:
             m = consistency(user, sys_info, self.parts, self.domain, self.config.inconsistency, cache)
             lik[:, j] = score * self.act_model.prob(sys_info, user) * m * self._scale(user)
         joint = self._mass[:, None] * lik[self._part]
-        tau = self.act_model.goal_change(sys_info, self.config.goal_change)
         if tau > 0.0:
             joint *= self._changed_goal(nbest, tau)[self._part]
         total = float(joint.sum())
@@ -183,6 +185,23 @@ class HISBelief:
                 b = (1.0 - tau) * b + tau * g_mass[group] * share
             out[:, j] = np.divide(b, pm, out=np.ones_like(b), where=pm > 0)
         return out
+
+    def _split_for_changes(self, nbest: list[tuple[UserActInfo, float]]) -> None:
+        """Where an inform contradicts the top partition, split on the rest of its goal (its values and exclusions
+        on the other slots), so that the goal-change redraw of the informed slot, which keeps the rest of the goal,
+        finds a partition with the new value: one split off earlier and recombined away from the goal's other
+        values would otherwise leave the change nowhere to go."""
+        top = int(np.bincount(self._part, weights=self._mass, minlength=len(self.parts)).argmax())
+        goal, excluded = self.parts.describe(top)
+        changed = {slot for user, _ in nbest for slot, value in user.informs
+                   if (slot in goal and goal[slot] != value) or value in excluded.get(slot, ())}
+        if not changed:
+            return
+        for slot in self.space.slots:
+            if slot in changed:
+                continue
+            for value in ([goal[slot]] if slot in goal else []) + sorted(excluded.get(slot, ())):
+                self._split(slot, value)
 
     def _read_nbest(self, user_nbest: Sequence[tuple[str, float]]) -> list[tuple[UserActInfo, float]]:
         merged: dict[str, tuple[UserActInfo, float]] = {}

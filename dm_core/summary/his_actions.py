@@ -15,7 +15,11 @@ Mask rules (True = allowed):
   venue, and the act-checker user asked its questions again about each one until the turn limit). This is
   ``useful``, which ``scratch`` leaves out with the other mask rules (the act itself is unchanged);
 - inform: a real venue is in focus and the user's requests are pending;
-- reqmore: a real venue is in focus;
+- reqmore: a real venue is in focus; further (``useful``), only while it still suits the user (h-status offered,
+  accepted or completed). "Anything else?" is no answer to a user who asked for another venue, objected to the one
+  offered, or changed a constraint so that it no longer fits (issue 11: KTD-Q trained with a user who keeps its
+  goal answered act-checker's "something else, in the centre" with reqmore in 19 of 37 failed TownInfo/dstc2
+  test dialogues of one seed; the user then asked its questions about the venue it had turned down);
 - bye: when the user says bye; otherwise only with no request pending, and once the user has taken up an
   offer (h-status accepted or completed) and its last act was not a thank-you or an ok alone
   (``NOT_A_GOODBYE``), or nothing matches (notfound), or from turn ``BYE_ANYWAY_TURN`` on.
@@ -168,6 +172,9 @@ class ReqMore(_His):
 
     def allowed(self, ctx: ActionContext) -> bool:
         return ctx.focus is not None
+
+    def useful(self, ctx: ActionContext) -> bool:
+        return focus_suits(ctx)
 
     def realise(self, ctx: ActionContext) -> str:
         return "reqmore()"

@@ -354,6 +354,28 @@ def test_a_clear_value_is_believed_when_the_partitions_are_at_their_cap(towninfo
     assert_proper(b)
 
 
+@pytest.mark.parametrize("change", ["inform(near=cinema)|reqalts()", "inform(near=cinema)"])
+def test_a_change_of_mind_to_a_value_split_away_earlier_is_believed(towninfo, change):
+    """A trace against act-checker (TownInfo, dstc2 errors): the first offer named "near the cinema" and the user
+    denied it; later, offered a venue near the main square, it said for certain it wants one near the cinema
+    after all. The near = cinema partitions had been recombined away from the goal's other values, so the
+    goal-change redraw (which keeps the rest of the goal) had nowhere to go: P(near = cinema) stayed at 0.05
+    and the policy answered about the venue the user had just turned down."""
+    b = HISBelief(towninfo)
+    b.update("hello()", [("inform(type=restaurant)", 1.0)])
+    b.update("inform(type=restaurant,name=the express,area=central,food=snacks,near=cinema,pricerange=cheap)",
+             [("deny(near=cinema,near=main square,pricerange=cheap,pricerange=moderate)", 1.0)])
+    b.update("request(area)", [("inform(area=dontcare)", 1.0)])
+    assert b.probability({"near": "cinema"}) < 0.01
+    b.update("inform(type=restaurant,name=the old lantern,food=chinese,near=main square,pricerange=moderate)",
+             [(change, 1.0)])
+    assert b.probability({"near": "cinema"}) >= 0.8
+    goal = b.hypotheses(1)[0].goal
+    assert goal["near"] == "cinema" and goal["pricerange"] == "moderate" and goal["area"] == "dontcare"
+    assert len(b.parts) <= b.config.max_partitions
+    assert_proper(b)
+
+
 def test_an_ok_after_an_answer_is_not_taken_for_a_request_for_something_else(towninfo):
     """A trace against act-checker: "ok" heard at 0.77, reqalts() at 0.12. With P(ack | inform) a quarter of
     P(affirm | inform) in the act-type table, the reqalts hypothesis brought more mass, the expert offered

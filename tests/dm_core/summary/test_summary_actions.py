@@ -47,7 +47,7 @@ def test_offer_related_actions_follow_the_offer(towninfo, driven):
     b.observe_system_act(OFFER)
     b.update(None, [("reqalts()", 0.9)])
     allowed = _allowed(b, towninfo)
-    assert {"offeralt", "reqmore"} <= allowed and "inform" not in allowed
+    assert "offeralt" in allowed and not {"inform", "reqmore"} & allowed
     b.observe_system_act(OFFER)
     b.update(None, [("affirm()", 0.9)])
     b.observe_system_act("reqmore()")
@@ -70,6 +70,20 @@ def test_no_other_venue_is_offered_while_the_one_in_focus_suits_the_user(towninf
         assert "offeralt" in _allowed(c, towninfo), objection
     c = driven(towninfo, SOUTH_CHINESE + [(OFFER, [(reply, 0.9)]), ("reqmore()", [("reqalts()", 0.9)])])
     assert "offeralt" in _allowed(c, towninfo)
+
+
+@pytest.mark.parametrize("objection", ["reqalts()", "inform(pricerange=expensive)|reqalts()", "negate()",
+                                       "inform(pricerange=expensive)", "deny(food=chinese,food=indian)"])
+def test_anything_else_is_not_an_answer_to_an_objection(towninfo, driven, objection):
+    """Issue 11's TownInfo/dstc2 traces: a policy trained with a user who keeps its goal answered "something
+    else, in the expensive range" with reqmore ("anything else?"), and the act-checker user then asked its
+    questions about the venue it had turned down. After the user asked for another venue, objected to the one
+    offered, or changed its goal so that the venue no longer suits it, reqmore is not useful; offering is."""
+    b = driven(towninfo, SOUTH_CHINESE + [(OFFER, [(objection, 0.9)])])
+    allowed = _allowed(b, towninfo)
+    assert "reqmore" not in allowed and "offeralt" in allowed
+    ok = driven(towninfo, SOUTH_CHINESE + [(OFFER, [("thankyou()", 0.9)])])
+    assert "reqmore" in _allowed(ok, towninfo)
 
 
 def test_no_match_offer_allows_offeralt_but_not_inform(towninfo, driven):
