@@ -44,5 +44,6 @@ def run_serve(args: argparse.Namespace) -> int:
     print(f"socialdm: serving on http://{args.host}:{args.port}/ (admin at /admin)", flush=True)
     uvicorn.run("server.main:app_factory", factory=True, host=args.host, port=int(args.port),
                 workers=max(1, int(args.workers)), proxy_headers=True, log_level="info",
+                timeout_keep_alive=settings.keep_alive_s,
                 access_log=bool(getattr(args, "access_log", False)))
     return 0

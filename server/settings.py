@@ -38,6 +38,10 @@ class Settings(BaseSettings):
     sweep_interval_s: float = 30.0
     checkpoint_every: int = 200
     sqlite_busy_timeout_ms: int = 30000
+    keep_alive_s: int = Field(default=75, ge=1,
+                              description="seconds an idle HTTP keep-alive connection stays open: longer than a "
+                                          "participant's pause between turns, so that no request meets a connection "
+                                          "the server is closing (uvicorn's own default is 5)")
     service_threads: int = Field(default=4, ge=1, le=256,
                                  description="threads running participant requests (the work holds the GIL: few)")
 
