@@ -191,7 +191,7 @@ class HISBelief:
         on the other slots), so that the goal-change redraw of the informed slot, which keeps the rest of the goal,
         finds a partition with the new value: one split off earlier and recombined away from the goal's other
         values would otherwise leave the change nowhere to go."""
-        top = int(np.bincount(self._part, weights=self._mass, minlength=len(self.parts)).argmax())
+        top = int(self.partition_masses().argmax())
         goal, excluded = self.parts.describe(top)
         changed = {slot for user, _ in nbest for slot, value in user.informs
                    if (slot in goal and goal[slot] != value) or value in excluded.get(slot, ())}
