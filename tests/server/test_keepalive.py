@@ -8,6 +8,7 @@ connections for ``SOCIALDM_KEEP_ALIVE_S`` seconds (75 by default).
 
 from __future__ import annotations
 
+import http.client
 import os
 import socket
 import time
@@ -18,7 +19,6 @@ from server_helpers import TOKEN
 from serving import free_port, start_server, stop_server
 
 pytestmark = pytest.mark.slow
-REQUEST = b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: keep-alive\r\n\r\n"
 
 
 def _serve(tmp_path, **extra: str):
@@ -29,35 +29,28 @@ def _serve(tmp_path, **extra: str):
     return port, start_server(port, env)
 
 
-def _answered(sock: socket.socket) -> bool:
-    """Send one request on the open connection and read its whole response; True if it is a 200, False if the
-    server had closed the connection."""
-    data = b""
+def _answered(conn: http.client.HTTPConnection, sock: socket.socket) -> bool:
+    """One GET /healthz on ``sock``, the connection already open; True if it comes back 200 on that same socket,
+    False if the server had closed it."""
     try:
-        sock.sendall(REQUEST)
-        while b"\r\n\r\n" not in data:
-            chunk = sock.recv(4096)
-            if not chunk:
-                return False
-            data += chunk
-        head, body = data.split(b"\r\n\r\n", 1)
-        length = next(int(line.split(b":", 1)[1]) for line in head.split(b"\r\n")
-                      if line.lower().startswith(b"content-length:"))
-        while len(body) < length:
-            chunk = sock.recv(4096)
-            if not chunk:
-                return False
-            body += chunk
-        return head.startswith(b"HTTP/1.1 200")
-    except OSError:
+        conn.request("GET", "/healthz", headers={"Connection": "keep-alive"})
+        response = conn.getresponse()
+        response.read()
+    except (http.client.HTTPException, OSError):
         return False
+    return response.status == 200 and conn.sock is sock
 
 
 def _open_then_idle(port: int, idle: float) -> bool:
-    with socket.create_connection(("127.0.0.1", port), timeout=5) as sock:
-        assert _answered(sock)
+    conn = http.client.HTTPConnection("127.0.0.1", port, timeout=5)
+    try:
+        conn.connect()
+        sock = conn.sock
+        assert _answered(conn, sock)
         time.sleep(idle)
-        return _answered(sock)
+        return _answered(conn, sock)
+    finally:
+        conn.close()
 
 
 def test_an_idle_connection_stays_open_past_uvicorns_default(tmp_path):
