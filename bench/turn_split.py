@@ -7,6 +7,7 @@ dialogue step, ``LearnedPolicy.choose`` and ``LearnedPolicy.update`` (KTD-Q). ``
 ``dm_core`` (e.g. an exported main) with this script.
 
     OMP_NUM_THREADS=1 .venv/bin/python bench/turn_split.py [--dialogues 8] [--domain towninfo] [--action-set pydial] [--tree DIR]
+        [--covariance full|per-action]
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ def main() -> int:
     ap.add_argument("--dialogues", type=int, default=8)
     ap.add_argument("--domain", default="towninfo")
     ap.add_argument("--action-set", default="pydial")
+    ap.add_argument("--covariance", default="full", choices=["full", "per-action"], help="KTD-Q's covariance")
     ap.add_argument("--tree", default=str(Path(__file__).resolve().parents[1]), help="the checkout whose dm_core runs")
     args = ap.parse_args()
     sys.path.insert(0, args.tree)
@@ -52,13 +54,15 @@ def main() -> int:
         _timed(cls, name, acc)
     domain = load_domain(args.domain)
     cond = get_condition("baseline", action_set=args.action_set)
+    if args.covariance != "full":
+        cond = cond.with_overrides(ktd={**cond.ktd, "covariance": args.covariance})
     agent = build_agent(cond, domain)
     c0 = time.process_time()
     learned = train(agent, domain, cond, {"error_rate": 0.15, "nbest": 3}, args.dialogues, [0])
     total = time.process_time() - c0
     turns = sum(r.turns for r in learned)
     ms = {k: 1e3 * v / turns for k, v in acc.items()}
-    print(f"{args.tree}: {args.action_set} {args.domain}, {args.dialogues} training dialogues, {turns} turns; "
+    print(f"{args.tree}: {args.action_set} {args.domain} ({args.covariance} covariance), {args.dialogues} training dialogues, {turns} turns; "
           f"CPU ms a turn: total {1e3 * total / turns:.2f}, dialogue step {ms['observe'] + ms['respond']:.2f} "
           f"(observe {ms['observe']:.2f}, respond {ms['respond']:.2f}), choose {ms['choose']:.2f}, "
           f"update {ms['update']:.2f}")

@@ -78,7 +78,10 @@ def _with_condition_settings(policy: Any, cond: ConditionConfig) -> Any:
         return policy
     policy.exploration = make_exploration(dict(cond.exploration))
     if cond.ktd:
-        policy.learner.config = KTDConfig.from_dict({**policy.learner.config.to_dict(), **cond.ktd})
+        try:
+            policy.learner.config = KTDConfig.from_dict({**policy.learner.config.to_dict(), **cond.ktd})
+        except ValueError as err:
+            raise ValueError(f"condition {cond.name}: its starting policy cannot take its KTD settings: {err}") from None
     return policy
 
 

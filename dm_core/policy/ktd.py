@@ -35,7 +35,15 @@ whose result is not finite, is refused: ``update`` returns False, logs a warning
 - eta = 0: process noise P_v = η·P (stationary); 1e-3 tracks a changing user with ε-greedy exploration but
   harms bonus-greedy learning, whose bonus it inflates (docs/results.md, E4);
 - alpha = 0.1, beta = 2, kappa = 0: scaled unscented transform (the reference KTD code's values);
-- jitter = 1e-12: smallest accepted 1 − |w|² in the downdate.
+- jitter = 1e-12: smallest accepted 1 − |w|² in the downdate;
+- covariance = "full": P over all of θ (the paper's KTD). "per-action" keeps P block-diagonal, one k×k block per
+  action, as a decoupled Kalman filter does (Puskorius & Feldkamp 1991): the same sigma points, so the
+  uncertainty of Q(s',·) enters the innovation variance P_r, but the correction is applied to the taken action's
+  θ_a and its block only; the bootstrap target is not corrected towards the observation, as in semi-gradient TD
+  (correcting the target's blocks too, without their cross-covariance, left it over-confident and KTD-Q off Q*
+  on the test chain). An update costs O(A·k + k²) instead of O(p²). It is exact while an update touches only
+  a's block (a terminal step, or a's own block as the only next action); for a slot-wise action set, where
+  p = A·k is in the thousands (docs/learning.md).
 """
 
 from __future__ import annotations
@@ -51,6 +59,7 @@ import numpy as np
 log = logging.getLogger("dm_core.policy.ktd")
 
 _MAGIC = b"KTD\x01"
+COVARIANCES = ("full", "per-action")
 
 
 @dataclass
@@ -65,9 +74,12 @@ class KTDConfig:
     beta: float = 2.0
     kappa: float = 0.0
     jitter: float = 1e-12
+    covariance: str = "full"
 
     def __post_init__(self) -> None:
-        for f in fields(self):
+        if self.covariance not in COVARIANCES:
+            raise ValueError(f"covariance must be one of {COVARIANCES}, got {self.covariance!r}")
+        for f in self._numeric():
             setattr(self, f.name, float(getattr(self, f.name)))
         if not 0.0 <= self.gamma <= 1.0:
             raise ValueError(f"gamma must be in [0, 1], got {self.gamma}")
@@ -75,10 +87,19 @@ class KTDConfig:
             raise ValueError("prior_var and obs_noise must be > 0")
         if self.eta < 0 or self.alpha <= 0 or self.beta < 0 or self.kappa < 0 or self.jitter < 0:
             raise ValueError("need eta >= 0, alpha > 0, beta >= 0, kappa >= 0, jitter >= 0")
-        if not all(np.isfinite(getattr(self, f.name)) for f in fields(self)):
+        if not all(np.isfinite(getattr(self, f.name)) for f in self._numeric()):
             raise ValueError("KTDConfig values must be finite")
 
-    def to_dict(self) -> dict[str, float]:
+    @classmethod
+    def _numeric(cls) -> list[Any]:
+        return [f for f in fields(cls) if f.name != "covariance"]
+
+    @property
+    def per_action(self) -> bool:
+        """Whether P is kept block-diagonal, one block per action."""
+        return self.covariance == "per-action"
+
+    def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
     @classmethod
@@ -155,6 +176,8 @@ def _all_finite(a: np.ndarray) -> bool:
 _STRICT_LOWER: dict[int, np.ndarray] = {}
 # Above this many parameters (the pydial set's 2211, not the his set's 490) the images are taken block by block.
 _BLOCKWISE_DIM = 1024
+# A per-action block this small is downdated as one column block (one product: 0.06 against 0.33 ms at k = 67).
+_ONE_BLOCK_UP_TO = 256
 
 
 def _strict_lower(n: int) -> np.ndarray:
@@ -168,9 +191,11 @@ def _strict_lower(n: int) -> np.ndarray:
 class KalmanTD:
     """Shared state and algebra of KTD-Q and KTD-SARSA: θ, the Cholesky factor L of P, and n_updates.
 
-    An accepted update writes the new L into a second p×p array and makes it ``chol``; the array it replaces
-    becomes the output of the next update (two buffers in turn, so a large p allocates and zeroes nothing per
-    update). So ``chol`` is overwritten two updates later: copy it to keep it.
+    With a full covariance ``chol`` is p×p. An accepted update writes the new L into a second p×p array and makes
+    it ``chol``; the array it replaces becomes the output of the next update (two buffers in turn, so a large p
+    allocates and zeroes nothing per update). So ``chol`` is overwritten two updates later: copy it to keep it.
+    With ``covariance = "per-action"`` it is an (A, k, k) array, block a the factor of θ_a's covariance, updated
+    in place.
     """
 
     kind: ClassVar[str] = ""
@@ -186,18 +211,38 @@ class KalmanTD:
             raise ValueError("n_actions and n_features must be >= 1")
         self.n_actions = int(n_actions)
         self.n_features = int(n_features)
-        self.config = config if config is not None else KTDConfig()
+        self._config = config if config is not None else KTDConfig()
+        self.per_action = self._config.per_action
         self.dim = self.n_actions * self.n_features
         self.theta = np.zeros(self.dim)
-        self.chol = np.sqrt(self.config.prior_var) * np.eye(self.dim)
+        eye = np.eye(self.n_features) if self.per_action else np.eye(self.dim)
+        self.chol = np.sqrt(self._config.prior_var) * (np.tile(eye, (self.n_actions, 1, 1)) if self.per_action
+                                                       else eye)
         self.n_updates = 0
         self._spare: np.ndarray | None = None  # the next update's output: zero above the diagonal
         self._made: np.ndarray | None = None   # the last L an update wrote (reused once it is replaced)
 
     @property
+    def config(self) -> KTDConfig:
+        return self._config
+
+    @config.setter
+    def config(self, config: KTDConfig) -> None:
+        """New settings for the next updates; the covariance's structure is the learner's and cannot change."""
+        if config.covariance != self._config.covariance:
+            raise ValueError(f"this learner keeps a {self._config.covariance} covariance; settings with "
+                             f"covariance = {config.covariance!r} need a new learner")
+        self._config = config
+
+    @property
     def cov(self) -> np.ndarray:
         """P = L Lᵀ (a fresh p×p array)."""
-        return self.chol @ self.chol.T
+        if not self.per_action:
+            return self.chol @ self.chol.T
+        k, out = self.n_features, np.zeros((self.dim, self.dim))
+        for a, block in enumerate(self.chol):
+            out[a * k:(a + 1) * k, a * k:(a + 1) * k] = block @ block.T
+        return out
 
     def _psi(self, psi: Any) -> np.ndarray:
         x = np.asarray(psi, dtype=float)
@@ -216,17 +261,21 @@ class KalmanTD:
         are zero)."""
         k = self.n_features
         out = np.zeros(self.dim)
-        end = (a + 1) * k
-        out[:end] = psi @ chol[a * k:end, :end]
+        start, end = (a * k, (a + 1) * k) if self.per_action else (0, (a + 1) * k)
+        out[start:end] = psi @ (chol[a] if self.per_action else chol[a * k:end, :end])
         if scale != 1.0:
-            out[:end] *= scale
+            out[start:end] *= scale
         return out
 
     def _images(self, chol: np.ndarray, psi: np.ndarray, actions: np.ndarray | None = None) -> np.ndarray:
-        """Lᵀφ(s,b) for every action b (or each of ``actions``), as an (A, p) array. Past ``_BLOCKWISE_DIM``
+        """Lᵀφ(s,b) for every action b (or each of ``actions``), as an (A, p) array; for a per-action covariance only
+        each one's own block, L_bᵀψ, as an (A, k) array (the rest is zero). Past ``_BLOCKWISE_DIM``
         parameters block by block (``_block_images``), which skips the products over L's zeros and the actions not
         asked for; below it one stacked product, which costs less than a Python loop. Both give the same values up to
         rounding (the same bits on some CPUs' BLAS kernels, not on all)."""
+        if self.per_action:
+            out = psi @ chol
+            return out if actions is None else out[actions]
         if self.dim > _BLOCKWISE_DIM:
             return self._block_images(chol, psi, actions)
         out = psi @ chol.reshape(self.n_actions, self.n_features, self.dim)
@@ -250,7 +299,9 @@ class KalmanTD:
         """Q(s,·) under one draw θ̃ = θ̂ + L z, z ~ N(0, I) (Thompson sampling)."""
         x = self._psi(psi)
         z = rng.standard_normal(self.dim)
-        return self.theta.reshape(self.n_actions, self.n_features) @ x + self._images(self.chol, x) @ z
+        u = self._images(self.chol, x)
+        noise = np.einsum("ak,ak->a", u, z.reshape(u.shape)) if self.per_action else u @ z
+        return self.theta.reshape(self.n_actions, self.n_features) @ x + noise
 
     def _scale(self) -> float:
         """The prediction P ← (1+η)P as a factor s of L (L ← s·L), which the images and the downdate apply."""
@@ -258,7 +309,7 @@ class KalmanTD:
         return float(np.sqrt(1.0 + eta)) if eta > 0 else 1.0
 
     def _correct(self, scale: float, reward: float, r_hat: float, p_r: float, b: np.ndarray,
-                 rest: float) -> bool:
+                 rest: float, action: int) -> bool:
         """Apply θ += L b (r − r̂)/P_r and L ← chol(P − P_r K Kᵀ) with L the predicted factor ``scale``·``chol``,
         or refuse; ``rest`` = P_r·(1 − |w|²). L·b comes out of the downdate (√P_r·s·L w)."""
         with np.errstate(all="ignore"):
@@ -267,6 +318,8 @@ class KalmanTD:
             frac = rest / p_r
             if not frac > self.config.jitter:
                 return self._refuse(f"downdate would lose positive-definiteness (1-|w|^2 = {frac:.3g})")
+            if self.per_action:
+                return self._correct_block(scale, reward, r_hat, p_r, b, frac, action)
             out = self._spare
             if out is None or out is self.chol or out.shape != self.chol.shape:
                 out = self._spare = np.zeros_like(self.chol)
@@ -280,15 +333,38 @@ class KalmanTD:
         self.n_updates += 1
         return True
 
+    def _correct_block(self, scale: float, reward: float, r_hat: float, p_r: float, b: np.ndarray,
+                       frac: float, action: int) -> bool:
+        """``_correct`` for a per-action covariance: θ_a and its block only, for the action a taken, downdated by w_a
+        (1 − |w_a|² = ``frac`` + the other blocks' |w_d|², so > 0); the other blocks are only scaled."""
+        sqrt_pr = np.sqrt(p_r)
+        w = (b / sqrt_pr).reshape(self.n_actions, self.n_features)
+        w2 = np.einsum("ak,ak->a", w, w)
+        rest_a = frac + float(w2.sum() - w2[action])
+        k = self.n_features
+        block = np.zeros((k, k))
+        lw = _downdate_into(self.chol[action], w[action], rest_a, block, scale,
+                            col_block=k if k <= _ONE_BLOCK_UP_TO else 32)
+        theta = self.theta.copy()
+        theta[action * k:(action + 1) * k] += lw * (scale * sqrt_pr * ((reward - r_hat) / p_r))
+        if not (np.isfinite(theta).all() and _all_finite(block)):
+            return self._refuse("non-finite result")
+        if scale != 1.0:
+            self.chol *= scale
+        self.chol[action] = block
+        self.theta = theta
+        self.n_updates += 1
+        return True
+
     def _refuse(self, why: str) -> bool:
         log.warning("%s update %d refused: %s; state unchanged", self.kind, self.n_updates + 1, why)
         return False
 
-    def _linear_step(self, scale: float, reward: float, r_hat: float, b: np.ndarray) -> bool:
+    def _linear_step(self, scale: float, reward: float, r_hat: float, b: np.ndarray, action: int) -> bool:
         p_n = self.config.obs_noise
         with np.errstate(all="ignore"):
             p_r = float(b @ b) + p_n
-        return self._correct(scale, reward, r_hat, p_r, b, p_n)
+        return self._correct(scale, reward, r_hat, p_r, b, p_n, action)
 
     def update(self, psi: Any, action: int, reward: float, psi_next: Any = None, mask_next: Any = None,
                terminal: bool = False, next_action: int | None = None, next_advice: Any = None) -> bool:
@@ -302,12 +378,17 @@ class KalmanTD:
             raise ValueError(f"next_advice must have shape ({self.n_actions},), got {o.shape}")
         return o
 
+    def _tril(self) -> np.ndarray:
+        """L's lower triangle as one vector (block by block for a per-action covariance)."""
+        if self.per_action:
+            return self.chol[(slice(None),) + np.tril_indices(self.n_features)].ravel()
+        return self.chol[np.tril_indices(self.dim)]
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-safe state; ``from_dict`` restores it bit for bit."""
-        rows, cols = np.tril_indices(self.dim)
         return {"kind": self.kind, "n_actions": self.n_actions, "n_features": self.n_features,
                 "config": self.config.to_dict(), "n_updates": self.n_updates,
-                "theta": self.theta.tolist(), "chol": self.chol[rows, cols].tolist()}
+                "theta": self.theta.tolist(), "chol": self._tril().tolist()}
 
     @classmethod
     def _build(cls, head: dict[str, Any], theta: np.ndarray, tril: np.ndarray) -> "KalmanTD":
@@ -317,11 +398,15 @@ class KalmanTD:
         if cls is not KalmanTD and target is not cls:
             raise ValueError(f"expected a {cls.kind} state, got {head['kind']!r}")
         obj = target(int(head["n_actions"]), int(head["n_features"]), KTDConfig.from_dict(head["config"]))
-        p = obj.dim
-        if theta.shape != (p,) or tril.shape != (p * (p + 1) // 2,):
+        p, k = obj.dim, obj.n_features
+        size = obj.n_actions * k * (k + 1) // 2 if obj.per_action else p * (p + 1) // 2
+        if theta.shape != (p,) or tril.shape != (size,):
             raise ValueError("learner state has the wrong size")
-        chol = np.zeros((p, p))
-        chol[np.tril_indices(p)] = tril
+        chol = np.zeros_like(obj.chol)
+        if obj.per_action:
+            chol[(slice(None),) + np.tril_indices(k)] = tril.reshape(obj.n_actions, -1)
+        else:
+            chol[np.tril_indices(p)] = tril
         obj.theta, obj.chol, obj.n_updates = theta, chol, int(head["n_updates"])
         return obj
 
@@ -334,7 +419,7 @@ class KalmanTD:
         """Compact binary state: magic, a JSON header, then float64 θ and the lower triangle of L."""
         head = json.dumps({"kind": self.kind, "n_actions": self.n_actions, "n_features": self.n_features,
                            "config": self.config.to_dict(), "n_updates": self.n_updates}).encode()
-        tril = self.chol[np.tril_indices(self.dim)]
+        tril = self._tril()
         return b"".join((_MAGIC, struct.pack("<I", len(head)), head,
                          self.theta.astype("<f8").tobytes(), tril.astype("<f8").tobytes()))
 
@@ -390,34 +475,83 @@ class KTDQ(KalmanTD):
         u = self._block_image(self.chol, x, a, s)
         q_sa = float(theta[a] @ x)
         if xn is None:
-            return self._linear_step(s, reward, q_sa, u)
+            return self._linear_step(s, reward, q_sa, u, a)
         g = cfg.gamma
         if len(allowed) == 1:
             b = int(allowed[0])
             return self._linear_step(s, reward, q_sa - g * (float(theta[b] @ xn) + offset[b]),
-                                     u - g * self._block_image(self.chol, xn, b, s))
+                                     u - g * self._block_image(self.chol, xn, b, s), a)
         with np.errstate(all="ignore"):
-            v = self._images(self.chol, xn, allowed)
-            if s != 1.0:
-                v *= s
             q_next = theta[allowed] @ xn
             if next_advice is not None:
                 q_next = q_next + offset[allowed]
-            p = self.dim
-            lam = cfg.alpha ** 2 * (p + cfg.kappa) - p
-            c = np.sqrt(p + lam)
-            wm0 = lam / (p + lam)
-            wc0 = wm0 + 1.0 - cfg.alpha ** 2 + cfg.beta
-            wi = 0.5 / (p + lam)
             r0 = q_sa - g * q_next.max()
+            if self.per_action:
+                return self._unscented_blocks(s, float(reward), x, a, xn, allowed, q_sa, q_next, r0)
+            c = _sigma_spread(cfg, self.dim)
+            v = self._images(self.chol, xn, allowed)
+            if s != 1.0:
+                v *= s
             rp = q_sa + c * u - g * (q_next[:, None] + c * v).max(axis=0)
             rm = q_sa - c * u - g * (q_next[:, None] - c * v).max(axis=0)
-            r_hat = wm0 * r0 + wi * (rp.sum() + rm.sum())
-            ep, em, e0 = rp - r_hat, rm - r_hat, r0 - r_hat
-            p_r = wc0 * e0 ** 2 + wi * (ep @ ep + em @ em) + cfg.obs_noise
-            rest = wc0 * e0 ** 2 + 0.5 * wi * float((ep + em) @ (ep + em)) + cfg.obs_noise
-            b = (c * wi) * (rp - rm)
-        return self._correct(s, float(reward), float(r_hat), float(p_r), b, float(rest))
+            r_hat, p_r, rest, b = _unscented(cfg, self.dim, r0, rp, rm)
+        return self._correct(s, float(reward), r_hat, p_r, b, rest, a)
+
+    def _unscented_blocks(self, s: float, reward: float, x: np.ndarray, a: int, xn: np.ndarray, allowed: np.ndarray,
+                          q_sa: float, q_next: np.ndarray, r0: float) -> bool:
+        """The unscented step of ``update`` for a per-action covariance, over the sigma points that move g: those
+        of the taken action's block and of the allowed next actions' blocks (the others leave g at r0). A sigma
+        point of block d moves Q(s',d) only, so the max over the others is the best or the second-best mean."""
+        cfg, k, g = self.config, self.n_features, self.config.gamma
+        c = _sigma_spread(cfg, self.dim)
+        v = self._images(self.chol, xn, allowed)
+        u = x @ self.chol[a]
+        if s != 1.0:
+            v *= s
+            u *= s
+        best = int(np.argmax(q_next))
+        others = np.full(len(allowed), q_next[best])
+        rest = q_next.copy()
+        rest[best] = -np.inf
+        others[best] = rest.max()
+        rp = q_sa - g * np.maximum(q_next[:, None] + c * v, others[:, None])
+        rm = q_sa - g * np.maximum(q_next[:, None] - c * v, others[:, None])
+        hit = np.flatnonzero(allowed == a)
+        if hit.size:
+            rp[hit[0]] += c * u
+            rm[hit[0]] -= c * u
+            blocks = allowed
+        else:
+            rp, rm = np.vstack((rp, r0 + c * u)), np.vstack((rm, r0 - c * u))
+            blocks = np.append(allowed, a)
+        r_hat, p_r, rest, b_active = _unscented(cfg, self.dim, r0, rp.ravel(), rm.ravel())
+        b = np.zeros((self.n_actions, k))
+        b[blocks] = b_active.reshape(len(blocks), k)
+        return self._correct(s, reward, r_hat, p_r, b.ravel(), rest, a)
+
+
+def _sigma_spread(cfg: KTDConfig, p: int) -> float:
+    """c = √(p + λ): the sigma points are θ ± c·L[:, j]."""
+    lam = cfg.alpha ** 2 * (p + cfg.kappa) - p
+    return float(np.sqrt(p + lam))
+
+
+def _unscented(cfg: KTDConfig, p: int, r0: float, rp: np.ndarray, rm: np.ndarray) -> tuple[float, float, float,
+                                                                                                np.ndarray]:
+    """The scaled unscented transform of g from its images: r0 at θ, ``rp`` and ``rm`` at θ ± c·L[:, j] for the
+    sigma points given; the other p − len(rp) pairs are at r0. Returns r̂, P_r, the downdate's P_r(1 − |w|²)
+    (computed so that it is ≥ P_n) and the vector b (L b the cross-covariance) over the given columns."""
+    lam = cfg.alpha ** 2 * (p + cfg.kappa) - p
+    c = _sigma_spread(cfg, p)
+    wm0 = lam / (p + lam)
+    wc0 = wm0 + 1.0 - cfg.alpha ** 2 + cfg.beta
+    wi = 0.5 / (p + lam)
+    n_rest = p - len(rp)
+    r_hat = wm0 * r0 + wi * (rp.sum() + rm.sum() + 2 * n_rest * r0)
+    ep, em, e0 = rp - r_hat, rm - r_hat, r0 - r_hat
+    p_r = wc0 * e0 ** 2 + wi * (ep @ ep + em @ em + 2 * n_rest * e0 ** 2) + cfg.obs_noise
+    rest = wc0 * e0 ** 2 + 0.5 * wi * (float((ep + em) @ (ep + em)) + 4 * n_rest * e0 ** 2) + cfg.obs_noise
+    return float(r_hat), float(p_r), float(rest), (c * wi) * (rp - rm)
 
 
 class KTDSARSA(KalmanTD):
@@ -446,4 +580,4 @@ class KTDSARSA(KalmanTD):
             g = self.config.gamma
             b = b - g * self._block_image(self.chol, xn, an, s)
             r_hat -= g * (float(theta[an] @ xn) + offset)
-        return self._linear_step(s, float(reward), r_hat, b)
+        return self._linear_step(s, float(reward), r_hat, b, a)

@@ -7,8 +7,9 @@ import numpy as np
 
 
 def dense_ktd_step(theta: np.ndarray, cov: np.ndarray, h_now: np.ndarray, h_next: np.ndarray | None,
-                   reward: float, cfg) -> tuple[np.ndarray, np.ndarray]:
-    """Textbook KTD: P ← (1+η)P, Cholesky, 2p+1 sigma points, images through g, Kalman correction."""
+                   reward: float, cfg, only: slice | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Textbook KTD: P ← (1+η)P, Cholesky, 2p+1 sigma points, images through g, Kalman correction (of the
+    parameters in ``only`` and their block of P alone, if given: the per-action covariance's step)."""
     p = len(theta)
     cov = (1.0 + cfg.eta) * cov
     lam = cfg.alpha ** 2 * (p + cfg.kappa) - p
@@ -24,4 +25,8 @@ def dense_ktd_step(theta: np.ndarray, cov: np.ndarray, h_now: np.ndarray, h_next
     r_hat = wm @ images
     p_r = wc @ (images - r_hat) ** 2 + cfg.obs_noise
     gain = ((x - theta) * (wc * (images - r_hat))[:, None]).sum(axis=0) / p_r
+    if only is not None:
+        kept = np.zeros_like(gain)
+        kept[only] = gain[only]
+        gain = kept
     return theta + gain * (reward - r_hat), cov - p_r * np.outer(gain, gain)

@@ -60,6 +60,21 @@ def test_an_arm_on_the_pydial_set_builds_a_pydial_agent_and_a_starting_file_of_a
         engine.start_policy(bad, domain, base)
 
 
+def test_an_arm_can_learn_with_a_per_action_covariance_but_not_from_a_full_covariance_file(tmp_path):
+    path = tmp_path / "t.toml"
+    path.write_text('trial_id = "c"\nname = "c"\n[[conditions]]\nname = "blocks"\nktd = { covariance = "per-action" }\n'
+                    '[[conditions]]\nname = "bad"\nstart_policy = "towninfo-baseline.json"\n'
+                    'ktd = { covariance = "per-action" }\n', encoding="utf-8")
+    cfg, base = load_trial(path)
+    domain = load_domain("towninfo")
+    blocks, bad = cfg.conditions
+    learner = engine.start_agent(blocks, domain, base).policy.learner
+    assert learner.config.per_action and learner.chol.shape == (learner.n_actions, learner.n_features,
+                                                                 learner.n_features)
+    with pytest.raises(ValueError, match="condition bad: .*full covariance"):
+        engine.start_policy(bad, domain, base)
+
+
 def test_an_unknown_action_set_is_refused_when_the_trial_is_read(tmp_path):
     path = tmp_path / "t.toml"
     path.write_text('trial_id = "u"\nname = "u"\n[[conditions]]\nname = "a"\naction_set = "nope"\n', encoding="utf-8")

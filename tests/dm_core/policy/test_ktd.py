@@ -270,8 +270,9 @@ def test_ktdsarsa_greedy_on_policy_converges_to_q_star():
     np.testing.assert_allclose(q[np.arange(N_STATES), greedy], q_star.max(axis=1), atol=0.4)
 
 
-def test_variance_shrinks_for_visited_pairs_only():
-    learner = KTDQ(N_ACTIONS, N_STATES, KTDConfig(gamma=0.9, alpha=0.5))
+@pytest.mark.parametrize("covariance", ["full", "per-action"])
+def test_variance_shrinks_for_visited_pairs_only(covariance):
+    learner = KTDQ(N_ACTIONS, N_STATES, KTDConfig(gamma=0.9, alpha=0.5, covariance=covariance))
     mask = np.array([True, True, False])
     rng = np.random.default_rng(6)
     for _ in range(200):
@@ -299,8 +300,9 @@ def test_process_noise_tracks_a_switched_reward_faster():
     assert fast < 0.5 < slow
 
 
-def test_sample_q_draws_from_the_posterior(rng):
-    learner = KTDSARSA(2, 3, KTDConfig())
+@pytest.mark.parametrize("covariance", ["full", "per-action"])
+def test_sample_q_draws_from_the_posterior(rng, covariance):
+    learner = KTDSARSA(2, 3, KTDConfig(covariance=covariance))
     for _ in range(20):
         learner.update(rng.normal(size=3), int(rng.integers(2)), rng.normal(), terminal=True)
     x = rng.normal(size=3)
@@ -357,9 +359,10 @@ def test_bad_arguments_raise():
     assert KTDConfig.from_dict(KTDConfig(eta=0.01).to_dict()) == KTDConfig(eta=0.01)
 
 
+@pytest.mark.parametrize("covariance", ["full", "per-action"])
 @pytest.mark.parametrize("cls", [KTDQ, KTDSARSA])
-def test_dict_and_bytes_round_trips_are_exact(cls, rng):
-    learner = cls(3, 4, KTDConfig(gamma=0.9, eta=1e-3))
+def test_dict_and_bytes_round_trips_are_exact(cls, covariance, rng):
+    learner = cls(3, 4, KTDConfig(gamma=0.9, eta=1e-3, covariance=covariance))
     for _ in range(40):
         learner.update(rng.normal(size=4), int(rng.integers(3)), rng.normal(), rng.normal(size=4), None,
                        bool(rng.random() < 0.3), next_action=int(rng.integers(3)))
@@ -396,3 +399,86 @@ def test_process_noise_tracks_a_reward_that_changes_and_a_stationary_learner_doe
     assert q_still[0] > q_still[1] + 0.4  # still believes in the old arm (0.8 against 0.2)
     assert q_noisy[1] > q_noisy[0] + 0.4  # has followed the change (memory ≈ 1/η updates)
     assert (var_noisy > 5 * var_still).all()  # because it never lets its variance collapse
+
+
+# ---- the per-action (block-diagonal, decoupled) covariance -----------------------------------------------------
+
+@pytest.mark.parametrize("eta", [0.0, 1e-3])
+@pytest.mark.parametrize("cls", [KTDQ, KTDSARSA])
+def test_per_action_covariance_is_the_dense_step_correcting_the_taken_actions_block(cls, eta, rng):
+    """Each update is the textbook step on a block-diagonal P whose correction is kept to θ_a and P's block a."""
+    n_actions, k = 4, 5
+    cfg = KTDConfig(gamma=0.9, eta=eta, covariance="per-action")
+    learner = cls(n_actions, k, cfg)
+    theta, cov = np.zeros(n_actions * k), cfg.prior_var * np.eye(n_actions * k)
+    for _ in range(300):
+        x, xn = rng.normal(size=k), rng.normal(size=k)
+        a, an = int(rng.integers(n_actions)), int(rng.integers(n_actions))
+        mask = rng.random(n_actions) < 0.6
+        mask[rng.integers(n_actions)] = True
+        terminal = rng.random() < 0.2
+        r = x[0] - 2 * x[1] + rng.normal()
+        assert learner.update(x, a, r, xn, mask, terminal, next_action=an)
+        if terminal:
+            h_next = None
+        elif cls is KTDQ:
+            h_next = np.stack([block(xn, b, n_actions) for b in np.flatnonzero(mask)], axis=1)
+        else:
+            h_next = block(xn, an, n_actions)[:, None]
+        theta, cov = dense_ktd_step(theta, cov, block(x, a, n_actions), h_next, r, cfg, only=slice(a * k, (a + 1) * k))
+    np.testing.assert_allclose(learner.theta, theta, atol=1e-9)
+    np.testing.assert_allclose(learner.cov, cov, atol=1e-9)
+    assert learner.chol.shape == (n_actions, k, k)
+    assert all(np.array_equal(c, np.tril(c)) and (np.diag(c) > 0).all() for c in learner.chol)
+
+
+def test_per_action_covariance_equals_the_full_one_while_each_update_touches_one_action():
+    """Terminal steps, and steps whose only allowed next action is the one taken, keep a full P block-diagonal,
+    so there the decoupled filter is exact."""
+    rng = np.random.default_rng(5)
+    n_actions, k = 3, 6
+    full = KTDQ(n_actions, k, KTDConfig(gamma=0.9))
+    blocks = KTDQ(n_actions, k, KTDConfig(gamma=0.9, covariance="per-action"))
+    for _ in range(200):
+        x, xn = rng.normal(size=k), rng.normal(size=k)
+        a = int(rng.integers(n_actions))
+        mask = np.arange(n_actions) == a
+        terminal = bool(rng.random() < 0.5)
+        r = rng.normal()
+        for lr in (full, blocks):
+            assert lr.update(x, a, r, xn, mask, terminal)
+    np.testing.assert_allclose(blocks.theta, full.theta, atol=1e-10)
+    np.testing.assert_allclose(blocks.cov, full.cov, atol=1e-10)
+    for lr in (full, blocks):
+        mean, var = lr.q_values(x)
+        np.testing.assert_allclose(mean, full.q_values(x)[0], atol=1e-10)
+        np.testing.assert_allclose(var, full.q_values(x)[1], atol=1e-10)
+
+
+def test_per_action_ktdq_converges_to_q_star_on_a_chain():
+    gamma = 0.9
+    q_star = value_iteration(gamma)
+    learner = KTDQ(N_ACTIONS, N_STATES, KTDConfig(gamma=gamma, alpha=0.5, covariance="per-action"))
+    rng = np.random.default_rng(3)
+    run_chain(learner, rng, 100)
+    early = np.abs(q_table(learner) - q_star).max()
+    run_chain(learner, rng, 300)
+    err = np.abs(q_table(learner) - q_star).max()
+    assert err < 0.35 and err < early
+    assert (q_table(learner).argmax(axis=1) == q_star.argmax(axis=1)).all()
+
+
+def test_the_covariance_structure_is_checked_and_cannot_change_under_a_learner():
+    with pytest.raises(ValueError, match="covariance"):
+        KTDConfig(covariance="diagonal")
+    assert KTDConfig.from_dict({"covariance": "per-action"}).per_action
+    assert KTDConfig.from_dict({}).covariance == "full"
+    learner = KTDQ(2, 3)
+    learner.config = KTDConfig(gamma=0.5)
+    assert learner.config.gamma == 0.5
+    with pytest.raises(ValueError, match="full covariance"):
+        learner.config = KTDConfig(covariance="per-action")
+    state = learner.to_dict()
+    state["config"]["covariance"] = "per-action"
+    with pytest.raises(ValueError, match="wrong size"):
+        KalmanTD.from_dict(state)
