@@ -3,7 +3,8 @@
 The naive ("before") step is the textbook one: P ← (1+η)P, a fresh Cholesky of (p+λ)P, 2p+1 dense sigma
 points pushed through g, the Kalman correction P − P_r K Kᵀ. Times are process CPU time, so run
 with one BLAS thread: ``OMP_NUM_THREADS=1 .venv/bin/python bench/ktd.py``
-(``--sizes 100 200 --repeats 50`` for a quick look).
+(``--sizes 100 200 --repeats 50`` for a quick look; ``--covariance per-action`` times the block-diagonal
+learners instead, without the naive step).
 """
 
 from __future__ import annotations
@@ -38,9 +39,9 @@ def per_update(fn, data):
     return (time.process_time() - t0) / len(data)
 
 
-def bench(p, n_actions, repeats, rng, naive=True):
+def bench(p, n_actions, repeats, rng, naive=True, covariance="full"):
     k = p // n_actions
-    cfg = KTDConfig(eta=1e-3)
+    cfg = KTDConfig(eta=1e-3, covariance=covariance)
     data = transitions(repeats, n_actions, k, rng)
     mask = np.ones(n_actions, bool)
     q, s = KTDQ(n_actions, k, cfg), KTDSARSA(n_actions, k, cfg)
@@ -62,7 +63,7 @@ def bench(p, n_actions, repeats, rng, naive=True):
         h = blk(x, a) - cfg.gamma * blk(xn, an)
         state["theta"], state["cov"] = dense_ktd_step(state["theta"], state["cov"], h, None, r, cfg)
 
-    if not naive:
+    if not naive or covariance != "full":
         return dim, t_q, float("nan"), t_s, float("nan")
     n_naive = max(5, repeats // 4)
     t_nq = per_update(nq, data[:n_naive])
@@ -77,15 +78,17 @@ def main() -> None:
     ap.add_argument("--actions", type=int, default=10)
     ap.add_argument("--repeats", type=int, default=200)
     ap.add_argument("--no-naive", action="store_true", help="time the square-root learners only")
+    ap.add_argument("--covariance", default="full", choices=["full", "per-action"])
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cpu, "
           f"python {platform.python_version()}, numpy {np.__version__}, "
           f"OMP/BLAS threads={os.environ.get('OMP_NUM_THREADS', 'default')}")
-    print(f"A = {args.actions}; process CPU ms per update (square-root | naive dense with a fresh Cholesky)")
+    print(f"A = {args.actions}, {args.covariance} covariance; process CPU ms per update (square-root | naive dense with a fresh Cholesky)")
     print(f"{'p':>6} {'KTD-Q':>9} {'naive':>9} {'speedup':>8} {'KTD-SARSA':>10} {'naive':>9} {'speedup':>8}")
     for p in args.sizes:
-        dim, t_q, t_nq, t_s, t_ns = bench(p, args.actions, args.repeats, rng, naive=not args.no_naive)
+        dim, t_q, t_nq, t_s, t_ns = bench(p, args.actions, args.repeats, rng, naive=not args.no_naive,
+                                          covariance=args.covariance)
         print(f"{dim:>6} {t_q * 1e3:>9.3f} {t_nq * 1e3:>9.3f} {t_nq / t_q:>7.1f}x "
               f"{t_s * 1e3:>10.3f} {t_ns * 1e3:>9.3f} {t_ns / t_s:>7.1f}x")
 
