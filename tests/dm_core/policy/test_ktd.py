@@ -223,10 +223,11 @@ def test_ktdsarsa_is_exact_bayesian_least_squares(rng):
     np.testing.assert_allclose(learner.cov, cov, atol=1e-8)
 
 
-def test_ktdq_converges_to_q_star_on_a_chain():
+@pytest.mark.parametrize("covariance", ["full", "per-action"])
+def test_ktdq_converges_to_q_star_on_a_chain(covariance):
     gamma = 0.9
     q_star = value_iteration(gamma)
-    learner = KTDQ(N_ACTIONS, N_STATES, KTDConfig(gamma=gamma, alpha=0.5))
+    learner = KTDQ(N_ACTIONS, N_STATES, KTDConfig(gamma=gamma, alpha=0.5, covariance=covariance))
     rng = np.random.default_rng(3)
     run_chain(learner, rng, 100)
     early = np.abs(q_table(learner) - q_star).max()
@@ -453,19 +454,6 @@ def test_per_action_covariance_equals_the_full_one_while_each_update_touches_one
         mean, var = lr.q_values(x)
         np.testing.assert_allclose(mean, full.q_values(x)[0], atol=1e-10)
         np.testing.assert_allclose(var, full.q_values(x)[1], atol=1e-10)
-
-
-def test_per_action_ktdq_converges_to_q_star_on_a_chain():
-    gamma = 0.9
-    q_star = value_iteration(gamma)
-    learner = KTDQ(N_ACTIONS, N_STATES, KTDConfig(gamma=gamma, alpha=0.5, covariance="per-action"))
-    rng = np.random.default_rng(3)
-    run_chain(learner, rng, 100)
-    early = np.abs(q_table(learner) - q_star).max()
-    run_chain(learner, rng, 300)
-    err = np.abs(q_table(learner) - q_star).max()
-    assert err < 0.35 and err < early
-    assert (q_table(learner).argmax(axis=1) == q_star.argmax(axis=1)).all()
 
 
 def test_the_covariance_structure_is_checked_and_cannot_change_under_a_learner():
