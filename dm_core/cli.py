@@ -89,6 +89,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--error-model", default="beta", help="the error model by name: beta (3-best) or dstc2")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, help="where to save the trained policy (JSON)")
+    p.add_argument("--covariance", default="full", choices=["full", "per-action"],
+                   help="KTD's covariance: full (default) or per-action, block-diagonal (docs/learning.md)")
     p.add_argument("--action-set", default=None, help="the summary actions by name: his (default) or pydial")
     p.add_argument("--scratch", action="store_true",
                    help="no masks beyond feasibility, bye open, an inapplicable choice wastes the turn")

@@ -55,6 +55,8 @@ def run_train(args: argparse.Namespace) -> int:
 
     domain = load_domain(args.domain)
     cond = get_condition(args.condition, **_action_overrides(args))
+    if args.covariance != "full":
+        cond = cond.with_overrides(ktd={"covariance": args.covariance})
     agent = build_agent(cond, domain)
     policy = agent.policy
     noise = _noise(args)
@@ -112,6 +114,7 @@ def _noise(args: argparse.Namespace) -> dict:
 def _argv(args: argparse.Namespace) -> str:
     extra = "".join([f" --action-set {args.action_set}" if getattr(args, "action_set", None) else "",
                      " --scratch" if getattr(args, "scratch", False) else "",
+                     f" --covariance {args.covariance}" if getattr(args, "covariance", "full") != "full" else "",
                      *(f" --{k.replace('_', '-')} {v}" for k, v in _noise(args).items())])
     return (f"--domain {args.domain} --condition {args.condition} --dialogues {args.dialogues} "
             f"--error-rate {args.error_rate} --nbest {args.nbest} --profile {args.profile} --user {args.user} "

@@ -24,6 +24,18 @@ def test_train_records_the_user_and_error_model(tmp_path, capsys):
     assert "--user dstc2-caller --error-model dstc2" in meta["command"]
 
 
+def test_train_with_the_per_action_covariance_saves_a_policy_that_keeps_it(tmp_path, capsys):
+    from dm_core.domain import load_domain
+    from dm_core.policy import load_policy
+
+    path = tmp_path / "p.json"
+    assert main(["train", "--dialogues", "2", "--covariance", "per-action", "--out", str(path), "--json"]) == 0
+    meta = json.loads(path.read_text())["meta"]
+    assert meta["condition"]["ktd"] == {"covariance": "per-action"} and "--covariance per-action" in meta["command"]
+    learner = load_policy(path, load_domain("towninfo")).learner
+    assert learner.config.per_action and learner.chol.ndim == 3 and learner.n_updates > 0
+
+
 def test_an_unknown_user_is_refused():
     with pytest.raises(KeyError, match="unknown simulated user"):
         main(["simulate", "--dialogues", "1", "--user", "nobody"])
