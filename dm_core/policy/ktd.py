@@ -511,9 +511,9 @@ class KTDQ(KalmanTD):
             u *= s
         best = int(np.argmax(q_next))
         others = np.full(len(allowed), q_next[best])
-        rest = q_next.copy()
-        rest[best] = -np.inf
-        others[best] = rest.max()
+        without_best = q_next.copy()
+        without_best[best] = -np.inf
+        others[best] = without_best.max()
         rp = q_sa - g * np.maximum(q_next[:, None] + c * v, others[:, None])
         rm = q_sa - g * np.maximum(q_next[:, None] - c * v, others[:, None])
         hit = np.flatnonzero(allowed == a)
