@@ -41,7 +41,7 @@ def run_once(domain_name: str, dialogues: int, seed: int, action_set: str = "his
     domain = load_domain(domain_name)
     cond = get_condition("baseline", action_set=action_set)
     if covariance != "full":
-        cond = cond.with_overrides(ktd={**cond.ktd, "covariance": covariance})
+        cond = cond.with_overrides(ktd={"covariance": covariance})
     agent = build_agent(cond, domain)
     policy = agent.policy
     t0, c0 = time.perf_counter(), time.process_time()

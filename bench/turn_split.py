@@ -55,7 +55,7 @@ def main() -> int:
     domain = load_domain(args.domain)
     cond = get_condition("baseline", action_set=args.action_set)
     if args.covariance != "full":
-        cond = cond.with_overrides(ktd={**cond.ktd, "covariance": args.covariance})
+        cond = cond.with_overrides(ktd={"covariance": args.covariance})
     agent = build_agent(cond, domain)
     c0 = time.process_time()
     learned = train(agent, domain, cond, {"error_rate": 0.15, "nbest": 3}, args.dialogues, [0])

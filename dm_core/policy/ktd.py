@@ -212,12 +212,10 @@ class KalmanTD:
         self.n_actions = int(n_actions)
         self.n_features = int(n_features)
         self._config = config if config is not None else KTDConfig()
-        self.per_action = self._config.per_action
         self.dim = self.n_actions * self.n_features
         self.theta = np.zeros(self.dim)
-        eye = np.eye(self.n_features) if self.per_action else np.eye(self.dim)
-        self.chol = np.sqrt(self._config.prior_var) * (np.tile(eye, (self.n_actions, 1, 1)) if self.per_action
-                                                       else eye)
+        prior = np.tile(np.eye(self.n_features), (self.n_actions, 1, 1)) if self.per_action else np.eye(self.dim)
+        self.chol = np.sqrt(self._config.prior_var) * prior
         self.n_updates = 0
         self._spare: np.ndarray | None = None  # the next update's output: zero above the diagonal
         self._made: np.ndarray | None = None   # the last L an update wrote (reused once it is replaced)
@@ -225,6 +223,11 @@ class KalmanTD:
     @property
     def config(self) -> KTDConfig:
         return self._config
+
+    @property
+    def per_action(self) -> bool:
+        """Whether ``chol`` holds one block per action (fixed when the learner is made)."""
+        return self._config.per_action
 
     @config.setter
     def config(self, config: KTDConfig) -> None:
