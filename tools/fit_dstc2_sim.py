@@ -5,7 +5,7 @@ Reads the DSTC2 training calls (``log.json`` + ``label.json`` per call, the chal
 wrong (Beta fits by moments, overall and per list length), the mass left outside the first five
 hypotheses, and how often the callers
 thank mid-call, over-answer, correct with deny/negate, ask confirm questions, ask for alternatives, change
-their goal and hang up. Usage::
+their goal, hang up, and go on talking after their first bye. Usage::
 
     python tools/fit_dstc2_sim.py /work/shared/data/dstc2
 """
@@ -44,7 +44,7 @@ def fit(root: Path) -> dict:
     true_lower = wrong_turns = turns = 0
     items_per_turn = Counter()
     thank_mid = confirm_calls = reqalts_after_offer = goal_change = goal_change_after_offer = hangup = 0
-    answers = overanswers = 0
+    answers = overanswers = bye_calls = on_after_bye = 0
     corrections = Counter()
     for call in calls:
         log = json.loads((root / call / "log.json").read_text())
@@ -93,6 +93,9 @@ def fit(root: Path) -> dict:
             changed |= change
             changed_after_offer |= change and offered and not canthelp
             last_goal = goal
+        byes = [i for i, (_, lt) in enumerate(pairs) if any(a["act"] == "bye" for a in lt["semantics"]["json"])]
+        bye_calls += bool(byes)
+        on_after_bye += bool(byes) and byes[0] < len(pairs) - 1
         final = [a["act"] for a in pairs[-1][1]["semantics"]["json"]] if pairs else []
         thank_mid += thanked
         confirm_calls += confirmed
@@ -126,6 +129,8 @@ def fit(root: Path) -> dict:
         "p_goal_change_call": round(goal_change / n, 4),
         "p_goal_change_after_offer_call": round(goal_change_after_offer / n, 4),
         "p_hangup_call": round(hangup / n, 4),
+        "calls_with_bye": bye_calls,
+        "p_goes_on_after_bye_call": round(on_after_bye / bye_calls, 4),
     }
 
 

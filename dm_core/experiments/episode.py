@@ -7,7 +7,7 @@ from typing import Any
 
 from dm_core.dialogue import Dialogue
 from dm_core.policy import Policy, Transition
-from dm_core.simulation import UserSimulator, task_success
+from dm_core.simulation import UserSimulator
 from dm_core.summary.action_set import WASTED_TURN
 
 TURN_REWARD = -1.0
@@ -46,7 +46,9 @@ def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper:
     reply to system act t enters through ``shaper``, and so does the advice a look-ahead-advice shaper adds to
     the learner's bootstrap). ψ_t is the rating the user gives on that turn: of act t, or, with the simulated
     user's ``delay``, its late rating of act t−1, which the learner and the dialogue's appraisal sum then credit
-    to turn t, as a channel without turn ids would. A user who hangs up or says bye makes transition t terminal.
+    to turn t, as a channel without turn ids would. A user who hangs up or says bye has left, whether or not the
+    system heard it (as in PyDial's simulation loop and ``DialogueEnv``): transition t is terminal, the system's
+    reply to that bye is spoken to no one, and success is judged on the acts the user heard (``user.success()``).
     """
     user.reset()
     if shaper is not None:
@@ -77,15 +79,16 @@ def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper:
         tally["pos"] += psi > 0
         tally["neg"] += psi < 0
         if turn.ended:  # the system chose bye: its own transition is the terminal one
-            success = task_success(user.goal, dialogue.domain, system_acts)
+            ended_by, success = dialogue.ended_by, user.success()
             close(turn, None, psi, TURN_REWARD + SUCCESS_REWARD * success)
             break
         if psi:
             dialogue.appraise(psi)
         nxt = dialogue.step(acts=reply.nbest)
         system_acts.append(nxt.act)
-        if nxt.ended and nxt.ended_by in ("user", "limit"):
-            success = nxt.ended_by != "limit" and task_success(user.goal, dialogue.domain, system_acts)
+        if reply.finished or (nxt.ended and nxt.ended_by in ("user", "limit")):
+            ended_by = "user" if reply.finished else nxt.ended_by
+            success = ended_by != "limit" and user.success()
             close(turn, None, psi, TURN_REWARD + SUCCESS_REWARD * success)
             break
         close(turn, nxt, psi, TURN_REWARD)
@@ -93,5 +96,5 @@ def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper:
         turn = nxt
     return EpisodeResult(success=bool(success), task_return=tally["task"], turns=len(system_acts) - 1,
                          shaped_return=tally["shaped"], appraisals_pos=tally["pos"], appraisals_neg=tally["neg"],
-                         updates=tally["updates"], ended_by=dialogue.ended_by, actions=actions,
+                         updates=tally["updates"], ended_by=ended_by, actions=actions,
                          wasted=system_acts.count(WASTED_TURN))

@@ -2,8 +2,8 @@
 
 Observation: ψ(s) from ``dm_core.summary.FeatureMap`` (Box in [0, 1]); action: Discrete(len(SUMMARY_ACTIONS));
 ``info["action_mask"]`` (int8, usable as ``action_space.sample(mask=...)``) marks the allowed actions.
-Reward: −1 per system turn, +20 more at the end if the dialogue succeeded (``task_success``). The episode
-terminates on a system or user bye (a user hanging up included) and is truncated at ``max_turns``
+Reward: −1 per system turn, +20 more at the end if the dialogue succeeded (``task_success`` on the acts the user
+heard). The episode terminates on a system or user bye (a user hanging up included; a user's bye ends it heard or not) and is truncated at ``max_turns``
 (no success bonus then). A masked-out action is not spoken: it costs the turn (−1), leaves the state as
 it was and sets ``info["invalid_action"]``. ``info["appraisal"]`` is the user's rating of the act just
 spoken, for shaping wrappers. gymnasium is optional: without it, creating the env raises ImportError.
@@ -16,7 +16,6 @@ from typing import Any
 import numpy as np
 
 from dm_core.domain import Domain, load_domain
-from dm_core.simulation.goal import task_success
 from dm_core.simulation.rewards import TASK_REWARD
 from dm_core.simulation.simulator import UserSimulator
 
@@ -105,7 +104,7 @@ class DialogueEnv(_Base):
         if not (terminated or truncated):
             self._state, self._mask = self.dialogue.observe(acts=reply.nbest)
             self._obs = self.feature_map.features(self._state)
-        success = terminated and task_success(self.user.goal, self.domain, self.system_acts)  # the goal as it ends
+        success = terminated and self.user.success()  # on the acts the user heard, the goal as it ends
         reward += TASK_REWARD["success"] * success
         info = self._info(reply, self._mask, success=bool(success) if (terminated or truncated) else None)
         return self._obs.copy(), reward, bool(terminated), bool(truncated), info

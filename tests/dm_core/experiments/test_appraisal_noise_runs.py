@@ -55,10 +55,10 @@ def test_a_delay_of_one_shapes_every_transition_with_the_previous_act_s_rating()
     assert acts == late_acts  # the same dialogues
     assert sum(a != 0 for d in on_time for a in d) > 40
     for base, d in zip(on_time, late):
-        # the system may close with a bye after the user has left: the rating the user held back is then lost
-        assert d[:-1] == [0] + base[:-2] and d[-1] in (0, base[-2])
+        # the dialogue ends with the user's bye: the rating it held back for the last act is lost
+        assert d == [0] + base[:-1]
     assert any(d[-1] == base[-2] != 0 for base, d in zip(on_time, late))
-    assert any(d[-1] == 0 != base[-2] for base, d in zip(on_time, late))
+    assert any(base[-1] != 0 for base in on_time)
 
 
 def test_training_with_the_knobs_at_their_defaults_is_the_default_run():
