@@ -120,15 +120,19 @@ def main(argv: list[str]) -> int:
         out.append(f"- {VARIANTS[lab]} (`{lab}`), benefit at the noiseless point:")
         for form, levels in FORMS.items():
             cats = [(lv, cat[(by_name[f"{form}={lv}"], lab, "AUC 0–400")][0]) for lv in levels]
-            vanish = next((lv for lv, c in cats if c == "no benefit"), None)
-            still = [lv for lv, c in cats if c == "benefit"]
             text = ", ".join(f"{lv}: {c}" for lv, c in cats)
-            if vanish is None:
-                verdict = "no vanishing level within the grid" + (" (a benefit at its strongest level)"
-                                                                   if cats[-1][1] == "benefit" else "")
+            cut = next((i for i, (_, c) in enumerate(cats) if c == "no benefit"), None)
+            if cut is None:
+                verdict = ("none within the grid: a benefit at its strongest level" if cats[-1][1] == "benefit" else
+                           "not reached within the grid: no level is 'no benefit'")
             else:
-                verdict = f"vanishing level {vanish}" + (f", still a benefit at {max(still, key=levels.index)}"
-                                                         if still else "")
+                still = [lv for lv, c in cats[:cut] if c == "benefit"]
+                last = f"level {still[-1]}" if still else "the noiseless point"
+                between = [lv for lv, c in cats[:cut] if c == "undetermined" and (not still or levels.index(lv) >
+                                                                                 levels.index(still[-1]))]
+                verdict = (f"bracketed: a benefit at {last}, no benefit at {cats[cut][0]}, undetermined at "
+                           f"{', '.join(map(str, between))} between" if between else
+                           f"vanishing level {cats[cut][0]} (a benefit still at {last})")
             out.append(f"  - {form}: {verdict} ({text})")
     out += ["", "Missing not at random against missing at random (secondary, not tested): the variant's AUC "
             "difference to the baseline at each MNAR point minus that at the `coverage` point named, in points "
