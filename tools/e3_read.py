@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from dm_core.experiments.config import load_study
-from dm_core.experiments.report import load_runs, values_at
+from dm_core.experiments.report import load_runs, values_at, window_mean
 from dm_core.experiments.stats import bootstrap_diff_ci, cohens_d, fisher_exact, holm, welch
 
 MARGIN = 2.0  # points: "no benefit" when the interval's upper end is below it (E1's margin)
@@ -64,7 +64,7 @@ def main(argv: list[str]) -> int:
         return 1
 
     def auc(key: str, lab: str) -> np.ndarray:
-        return runs[(key, lab)].learn["success"][:, :400].mean(axis=1)
+        return window_mean(runs[(key, lab)].learn["success"], 400, 400)
 
     def test(key: str, lab: str, at: int = 400) -> np.ndarray:
         return values_at(runs[(key, lab)], at, "test_success")
@@ -78,7 +78,7 @@ def main(argv: list[str]) -> int:
                 t, p = welch(a, b)
                 rows.append((key, name, lab, outcome, 100 * diff, 100 * lo, 100 * hi, t, p, cohens_d(a, b)))
     joint = holm([r[8] for r in rows])
-    cat = {(r[0], r[2], r[3]): (category(r[4], r[6], pj), r, pj) for r, pj in zip(rows, joint)}
+    cat = {(r[0], r[2], r[3]): (category(r[4], r[6], pj), r) for r, pj in zip(rows, joint)}
 
     out = [f"# {study.name}: read by its protocol (sections 7–11)", "",
            f"{len(rows)} primary tests, Holm-corrected together; each shaping condition against `{base}`, difference "
@@ -150,9 +150,9 @@ def main(argv: list[str]) -> int:
             out.append(f"- {name}, {VARIANTS[lab]}: " + "; ".join(parts))
 
     out += ["", "## Q2: who copes (section 11)", ""]
-    inv_harm = [f"{VARIANTS[lab]} at {r[1]}" for (_, lab, o), (c, r, _) in cat.items()
+    inv_harm = [f"{VARIANTS[lab]} at {r[1]}" for (_, lab, o), (c, r) in cat.items()
                 if lab in INVARIANT and o == "test at 400" and c == "harm"]
-    d_harm = [f"{r[1]} ({o})" for (_, lab, o), (c, r, _) in cat.items() if lab == "social-naive" and c == "harm"]
+    d_harm = [f"{r[1]} ({o})" for (_, lab, o), (c, r) in cat.items() if lab == "social-naive" and c == "harm"]
     d_strong = {name: cat[(by_name[name], "social-naive", "AUC 0–400")][1] for name in ("p_flip=0.5", "disagree=1.0")}
     d_unhurt = all(r[5] > -MARGIN for r in d_strong.values())
     if not inv_harm and d_harm:

@@ -89,7 +89,7 @@ def _p(a: np.ndarray, b: np.ndarray) -> str:
     return f"{welch(a, b)[1]:.3g}" if min(len(a), len(b)) >= MIN_SEEDS else ""
 
 
-def _window(arr: np.ndarray, end: int, width: int) -> np.ndarray:
+def window_mean(arr: np.ndarray, end: int, width: int) -> np.ndarray:
     """Per-seed mean over dialogues (end − width, end]."""
     end = min(end, arr.shape[1])
     return arr[:, max(0, end - width):end].mean(axis=1)
@@ -202,7 +202,7 @@ def _recovery(study: Study, values: np.ndarray, level: float | None = None) -> t
     level (each seed's mean over the 100 dialogues before the switch, or one ``level`` for all), all the
     dialogues after it if never; and how many seeds never got back."""
     after = int(study.switch["after"])
-    pre = _window(values, after, 100) if level is None else np.full(values.shape[0], level)
+    pre = window_mean(values, after, 100) if level is None else np.full(values.shape[0], level)
     post = values[:, after:]
     times, never = [], 0
     for s in range(post.shape[0]):
@@ -230,14 +230,14 @@ def _main_table(study: Study, runs: dict[tuple[str, str], Runs], setting: Settin
             t = values_at(r, c, "test_success")
             if t is None:
                 learning_cells = True
-                cells.append(format_mean(_window(r.learn["success"], c, 100), pct=True) + "ᴸ")
+                cells.append(format_mean(window_mean(r.learn["success"], c, 100), pct=True) + "ᴸ")
             else:
                 cells.append(format_mean(t, pct=True))
         if last100:
-            cells += [format_mean(_window(r.learn["success"], study.dialogues, 100), pct=True),
-                      format_mean(_window(r.learn["task_return"], study.dialogues, 100))]
+            cells += [format_mean(window_mean(r.learn["success"], study.dialogues, 100), pct=True),
+                      format_mean(window_mean(r.learn["task_return"], study.dialogues, 100))]
         if auc:
-            cells.append(format_mean(_window(r.learn["success"], 400, 400), pct=True))
+            cells.append(format_mean(window_mean(r.learn["success"], 400, 400), pct=True))
         lines.append(f"| {lab} | {len(r.seeds)} | " + " | ".join(cells) + f" | {np.nanmean(r.speed):.0f} |")
     lines.append("")
     if learning_cells:
@@ -269,7 +269,7 @@ def _difference_tables(study: Study, runs: dict[tuple[str, str], Runs], setting:
             a, b = values_at(r, c, "test_success"), values_at(rb, c, "test_success")
             kind, stuck = "test", None
             if a is None or b is None:
-                a, b, kind = _window(r.learn["success"], c, 100), _window(rb.learn["success"], c, 100), "learning"
+                a, b, kind = window_mean(r.learn["success"], c, 100), window_mean(rb.learn["success"], c, 100), "learning"
             else:
                 k_a, k_b = int((a < STUCK).sum()), int((b < STUCK).sum())
                 stuck = (k_a, a.size, k_b, b.size, fisher_exact(k_a, a.size, k_b, b.size))
@@ -291,8 +291,8 @@ def _difference_tables(study: Study, runs: dict[tuple[str, str], Runs], setting:
                      f"{fisher_cells} |")
     lines.append("")
     if study.dialogues >= 400:
-        auc_b = _window(rb.learn["success"], 400, 400)
-        tests = [(lab, _window(runs[(setting.key, lab)].learn["success"], 400, 400)) for lab in others]
+        auc_b = window_mean(rb.learn["success"], 400, 400)
+        tests = [(lab, window_mean(runs[(setting.key, lab)].learn["success"], 400, 400)) for lab in others]
         pv = [welch(a, auc_b)[1] for _, a in tests]
         lines += [f"Difference to `{base}` in learning-context success AUC over dialogues 0–400 (Welch's t-test, "
                   "Holm-corrected over the conditions):", "",
@@ -329,7 +329,7 @@ def _verdict(study: Study, runs: dict[tuple[str, str], Runs], setting: Setting, 
     rows = []
     for lab in others:
         r = runs[(setting.key, lab)]
-        outcomes = [("AUC 0–400", _window(r.learn["success"], 400, 400), _window(rb.learn["success"], 400, 400))]
+        outcomes = [("AUC 0–400", window_mean(r.learn["success"], 400, 400), window_mean(rb.learn["success"], 400, 400))]
         outcomes += [(f"test at {c}", values_at(r, c, "test_success"), values_at(rb, c, "test_success"))
                      for c in rule["primary"]]
         for name, a, b in outcomes:
@@ -437,13 +437,13 @@ def write_report(study: Study, out_dir: Path) -> Path:
             ref = runs.get((setting.key, base)) if base else None
             if ref is not None:
                 ref_obj = objective(ref, study.objective_lam)
-                ref_level = float(_window(ref_obj, after, 100).mean())
+                ref_level = float(window_mean(ref_obj, after, 100).mean())
                 ref_own, ref_common = _recovery(study, ref_obj)[0], _recovery(study, ref_obj, ref_level)[0]
             for lab in present:
                 r = runs[(setting.key, lab)]
                 obj = objective(r, study.objective_lam)
                 (ro, never), (rs, _) = _recovery(study, obj), _recovery(study, r.learn["success"])
-                adapt, last = _window(obj, after + 200, 200), _window(obj, study.dialogues, 200)
+                adapt, last = window_mean(obj, after + 200, 200), window_mean(obj, study.dialogues, 200)
                 p_ro = p_common = p_adapt = p_last = ""
                 common = "–"
                 if ref is not None:
@@ -451,14 +451,14 @@ def write_report(study: Study, out_dir: Path) -> Path:
                     if lab != base and _enough(r, ref):
                         p_ro = f" ({_p(ro, ref_own)})"
                         p_common = f" ({_p(rc, ref_common)})"
-                        p_adapt = f" ({_p(adapt, _window(ref_obj, after + 200, 200))})"
-                        p_last = f" ({_p(last, _window(ref_obj, study.dialogues, 200))})"
+                        p_adapt = f" ({_p(adapt, window_mean(ref_obj, after + 200, 200))})"
+                        p_last = f" ({_p(last, window_mean(ref_obj, study.dialogues, 200))})"
                     common = f"{_dialogues(rc)}{p_common}, {never_c} never"
-                lines.append(f"| {lab} | {format_mean(_window(obj, after, 100))} | "
+                lines.append(f"| {lab} | {format_mean(window_mean(obj, after, 100))} | "
                              f"{_dialogues(ro)}{p_ro}, {never} never | {common} | "
                              f"{_dialogues(rs)} | {format_mean(adapt)}{p_adapt} | "
                              f"{format_mean(last)}{p_last} | "
-                             f"{format_mean(_window(r.learn['success'], study.dialogues, 200), pct=True)} |")
+                             f"{format_mean(window_mean(r.learn['success'], study.dialogues, 200), pct=True)} |")
             lines.append("")
     summary = out_dir / "summary.md"
     summary.write_text("\n".join(lines) + "\n")

@@ -3,10 +3,11 @@
 Observation: ψ(s) from ``dm_core.summary.FeatureMap`` (Box in [0, 1]); action: Discrete(len(SUMMARY_ACTIONS));
 ``info["action_mask"]`` (int8, usable as ``action_space.sample(mask=...)``) marks the allowed actions.
 Reward: −1 per system turn, +20 more at the end if the dialogue succeeded (``task_success`` on the acts the user
-heard). The episode terminates on a system or user bye (a user hanging up included; a user's bye ends it heard or not) and is truncated at ``max_turns``
-(no success bonus then). A masked-out action is not spoken: it costs the turn (−1), leaves the state as
-it was and sets ``info["invalid_action"]``. ``info["appraisal"]`` is the user's rating of the act just
-spoken, for shaping wrappers. gymnasium is optional: without it, creating the env raises ImportError.
+heard). The episode terminates on a system or user bye (a user hanging up included; a user's bye ends it, heard
+or not) and is truncated at ``max_turns`` (no success bonus then). A masked-out action is not spoken: it costs
+the turn (−1), leaves the state as it was and sets ``info["invalid_action"]``. ``info["appraisal"]`` is the
+user's rating of the act just spoken, for shaping wrappers. gymnasium is optional: without it, creating the env
+raises ImportError.
 """
 
 from __future__ import annotations
