@@ -122,15 +122,11 @@ class Dialogue:
         self.domain = domain
         self.policy = policy
         self.rng = rng if rng is not None else np.random.default_rng()
-        if parser is None:
-            from dm_core.nlu import Parser
-
-            parser = Parser(domain)
         if nlg is None:
             from dm_core.nlg import NLG
 
             nlg = NLG(domain, rng=self.rng)
-        self.parser = parser
+        self._parser = parser
         self.nlg = nlg
         self.belief_config = belief_config
         self.belief = HISBelief(domain, belief_config)
@@ -146,9 +142,16 @@ class Dialogue:
         self.ended = False
         self.ended_by: str | None = None
         self._pending: dict[str, Any] | None = None
-        self._parse_ctx = _accepts_context(getattr(parser, "parse", None))
-        self._nbest_ctx = _accepts_context(getattr(parser, "parse_nbest", None))
         self._nlg_offered = _accepts_context(getattr(nlg, "render", None), "offered")
+
+    @property
+    def parser(self) -> Any:
+        """The NLU parser for text and ASR turns (the domain's default one, built on first use when none was given)."""
+        if self._parser is None:
+            from dm_core.nlu import Parser
+
+            self._parser = Parser(self.domain)
+        return self._parser
 
     @property
     def last_act(self) -> str | None:
@@ -173,12 +176,14 @@ class Dialogue:
         if text is not None:
             if not isinstance(text, str):
                 raise ValueError("text must be a string")
-            return list(self.parser.parse(text, **ctx) if self._parse_ctx else self.parser.parse(text))
+            parser = self.parser
+            return list(parser.parse(text, **ctx) if _accepts_context(parser.parse) else parser.parse(text))
         if asr is not None:
             hyps = [(str(t), float(c)) for t, c in asr]
             if not hyps or any(not np.isfinite(c) or c < 0 for _, c in hyps):
                 raise ValueError("ASR N-best must be a non-empty list of (transcript, confidence >= 0)")
-            return list(self.parser.parse_nbest(hyps, **ctx) if self._nbest_ctx else self.parser.parse_nbest(hyps))
+            parser = self.parser
+            return list(parser.parse_nbest(hyps, **ctx) if _accepts_context(parser.parse_nbest) else parser.parse_nbest(hyps))
         out = []
         for a, p in user_acts:
             p = float(p)

@@ -192,7 +192,7 @@ class HISBelief:
         finds a partition with the new value: one split off earlier and recombined away from the goal's other
         values would otherwise leave the change nowhere to go."""
         top = int(self.partition_masses().argmax())
-        goal, excluded = self.parts.describe(top)
+        goal, excluded = self.parts.description(top)
         changed = {slot for user, _ in nbest for slot, value in user.informs
                    if (slot in goal and goal[slot] != value) or value in excluded.get(slot, ())}
         if not changed:
@@ -300,8 +300,9 @@ class HISBelief:
         g_part = part[first]
         by_part = np.lexsort((-g_mass, g_part))
         runs = _run_starts(g_part[by_part])
-        head = np.repeat(by_part[runs], np.diff(np.append(runs, by_part.size)))
-        rank = np.arange(by_part.size) - np.repeat(runs, np.diff(np.append(runs, by_part.size)))
+        sizes = np.diff(runs, append=by_part.size)
+        head = np.repeat(by_part[runs], sizes)
+        rank = np.arange(by_part.size) - np.repeat(runs, sizes)
         over = rank >= self.config.max_histories
         if over.any():
             np.add.at(g_mass, head[over], g_mass[by_part[over]])
@@ -321,7 +322,7 @@ class HISBelief:
         if len(done) < n:
             slots, states = self.space.slots, grounding.STATES
             for i in range(len(done), n):
-                goal, excluded = self.parts.describe(int(self._part[i]))
+                goal, excluded = self.parts.description(int(self._part[i]))
                 done.append((float(self._mass[i]), goal, excluded, str(self._uact[i]),
                              {s: states[x] for s, x in zip(slots, self._hist[i].tolist())}))
         return [Hypothesis(prob=p, goal=dict(g), excluded=dict(e), last_user_act=u, grounding=dict(h))
@@ -343,13 +344,12 @@ class HISBelief:
         out: dict[str, dict[str, float]] = {s: {} for s in sp.slots}
         if rows.size == 0:
             return out
-        cols = sp.offsets[slots] + fixed[rows, slots]
+        cols = (sp.offsets[slots] + fixed[rows, slots]).tolist()
         # bincount adds each column's weights one by one in input order: the hypotheses' order
-        mass = np.bincount(cols, weights=self._mass[rows], minlength=sp.width)
-        present, first = np.unique(cols, return_index=True)
-        col_slot = sp.column_slot
-        for c in present[np.argsort(first, kind="stable")].tolist():
-            out[sp.slots[col_slot[c]]][sp.column_value[c]] = float(mass[c])
+        mass = np.bincount(cols, weights=self._mass[rows], minlength=sp.width).tolist()
+        col_slot, names, values = sp.column_slot, sp.slots, sp.column_value
+        for c in dict.fromkeys(cols):  # the columns in the order the hypotheses first give them
+            out[names[col_slot[c]]][values[c]] = mass[c]
         return out
 
     def partition_masses(self) -> np.ndarray:

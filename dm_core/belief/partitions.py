@@ -51,6 +51,8 @@ class SlotSpace:
         self.column_value = tuple(v for vals in self.values for v in vals)
         self.entity = self.slot_index.get(domain.entity_slot) if domain.entity_slot else None
         self.applies: np.ndarray | None = None
+        self.lacks: np.ndarray | None = None
+        self.type_index: np.ndarray | None = None
         if self.entity is not None:
             types = self.values[self.entity]
             common = set(self.slots)
@@ -60,6 +62,8 @@ class SlotSpace:
                 common &= own
                 self.applies[t] = [s in own for s in self.slots]
             self.applies[-1] = [s in common for s in self.slots]
+            self.lacks = ~self.applies
+            self.type_index = np.arange(len(types), dtype=np.int16)
 
     @classmethod
     def shared(cls, domain: Domain, prior: str = "database", smoothing: float = 1.0,
@@ -71,7 +75,8 @@ class SlotSpace:
         if found is not None and found[0]() is domain:
             return found[1]
         space = cls(domain, prior, smoothing, dontcare_prior)
-        for arr in (space.offsets, space.dontcare, space.prior, space.column_slot, space.applies):
+        for arr in (space.offsets, space.dontcare, space.prior, space.column_slot, space.applies, space.lacks,
+                    space.type_index):
             if arr is not None:
                 arr.setflags(write=False)
         per_db[key] = (weakref.ref(domain), space)
@@ -135,38 +140,41 @@ class PartitionSet:
 
     def groups_without(self, s: int) -> np.ndarray:
         """Group index of every partition: partitions in one group differ only in slot s."""
-        # Each row's bytes without slot s as one opaque value: a 1-d unique, much cheaper than np.unique(axis=0).
-        # Only which partitions share a group matters to the callers (``bincount`` adds each group's members
-        # in partition order whatever the group's number), not how the groups are numbered.
-        cols = self.space.columns(s)
-        fixed = np.delete(self.fixed, s, axis=1)
-        excl = np.delete(self.excl, np.arange(cols.start, cols.stop), axis=1)
-        rows = np.concatenate([fixed.view(np.uint8).reshape(len(self), fixed.shape[1] * fixed.itemsize),
-                               excl.view(np.uint8)], axis=1)
-        if rows.shape[1] == 0:
-            return np.zeros(len(self), dtype=np.int64)
-        keys = np.ascontiguousarray(rows).view(np.dtype((np.void, rows.shape[1]))).ravel()
-        return np.unique(keys, return_inverse=True)[1].ravel()
+        # Each row without slot s (its fixed value zeroed, its excluded values cleared, the excluded bits packed) as a
+        # few 64-bit words, grouped by one lexsort. Only which partitions share a group matters to the callers
+        # (``bincount`` adds each group's members in partition order whatever the group's number), not the numbering.
+        n = len(self)
+        fixed = self.fixed.copy()
+        fixed[:, s] = 0
+        excl = self.excl.copy()
+        excl[:, self.space.columns(s)] = False
+        rows = np.concatenate([fixed.view(np.uint8).reshape(n, -1), np.packbits(excl, axis=1)], axis=1)
+        pad = -rows.shape[1] % 8
+        if pad:
+            rows = np.concatenate([rows, np.zeros((n, pad), dtype=np.uint8)], axis=1)
+        words = np.ascontiguousarray(rows).view(np.uint64)
+        order = np.lexsort(words.T)
+        ranked = words[order]
+        new = np.ones(n, dtype=bool)
+        np.any(ranked[1:] != ranked[:-1], axis=1, out=new[1:])
+        groups = np.empty(n, dtype=np.int64)
+        groups[order] = np.cumsum(new) - 1
+        return groups
 
     def allowed_types(self, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
         """Boolean (rows x types+dontcare): the entity types each partition still allows."""
         e = self.space.entity
-        cols = self.space.columns(e)
         f = self.fixed[rows, e]
-        allowed = ~self.excl[rows, cols]
-        fixed_rows = f >= 0
-        if fixed_rows.any():
-            one_hot = np.zeros((int(fixed_rows.sum()), allowed.shape[1]), dtype=bool)
-            one_hot[np.arange(one_hot.shape[0]), f[fixed_rows]] = True
-            allowed[fixed_rows] = one_hot
-        return allowed
+        return np.where((f >= 0)[:, None], f[:, None] == self.space.type_index, ~self.excl[rows, self.space.columns(e)])
 
     def applicable(self, s: int) -> np.ndarray:
         """Whether slot s applies to every goal of each partition (every entity type it allows has s)."""
         sp = self.space
         if sp.entity is None or s == sp.entity:
             return np.ones(len(self), dtype=bool)
-        return ~np.any(self.allowed_types() & ~sp.applies[:, s], axis=1)
+        lacks = sp.lacks[:, s]
+        f = self.fixed[:, sp.entity]
+        return ~np.where(f >= 0, lacks[f], (~self.excl[:, sp.columns(sp.entity)]) @ lacks)
 
     def _split_rows(self, s: int, v: int, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Split the given partitions into slot s = v (appended) and a remainder that excludes v."""
@@ -252,11 +260,16 @@ class PartitionSet:
 
     def describe(self, i: int) -> tuple[dict[str, str], dict[str, frozenset[str]]]:
         """Partition i as (goal: slot -> fixed value, excluded: slot -> values ruled out); cached until a change."""
+        goal, excluded = self.description(i)
+        return dict(goal), dict(excluded)
+
+    def description(self, i: int) -> tuple[Mapping[str, str], Mapping[str, frozenset[str]]]:
+        """``describe`` without the copies: the cached mappings themselves, for a caller that only reads them."""
         i = int(i)
         found = self._described.get(i)
         if found is None:
             found = self._described[i] = self._describe(i)
-        return dict(found[0]), dict(found[1])
+        return found
 
     def _describe(self, i: int) -> tuple[dict[str, str], dict[str, frozenset[str]]]:
         sp = self.space

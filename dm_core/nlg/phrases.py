@@ -22,6 +22,9 @@ _SENTENCE_START = re.compile(r"(^|[.?!]\s+)([a-z])")
 _A_BEFORE_VOWEL = re.compile(r"\b([Aa]) (?=(?:[aeiouAEIOU](?!ni|se|ro|ur|ne\b)|8|11\b|18\b|hour|honest))")
 
 
+_PLANS: dict[tuple[int, int, str], tuple[Any, Any, dict[tuple[str, str], Any]]] = {}
+
+
 def join_words(items: Sequence[str], conj: str = "and") -> str:
     """'a', 'a and b', 'a, b and c'."""
     items = [i for i in items if i]
@@ -127,12 +130,32 @@ class Phrases:
         return float(self.slot_spec(slot).get("order", self.defaults.get("order", 50)))
 
     def display(self, slot: str, value: str) -> str:
-        shown = self._side(self.slot_spec(slot)).get("display", {}).get(value, value)
-        return self.proper_case(self.c.pick(shown))
+        return self.c.pick(self._form_plan(slot, value)[0])
 
     # ---- value forms
     def forms(self, slot: str, value: str) -> dict[str, str]:
         """The forms (pre/post/noun/say) of one slot value, variants chosen, fields filled."""
+        shown_options, label, templates = self._form_plan(slot, value)
+        shown = self.c.pick(shown_options)
+        out = {form: fill(self.c.pick(t), value=shown, label=label) for form, t in templates}
+        if "say" not in out:
+            out["say"] = out.get("pre") or out.get("post") or out.get("noun") or shown
+        return out
+
+    def _form_plan(self, slot: str, value: str) -> tuple[Any, str, tuple[tuple[str, Any], ...]]:
+        """What ``forms`` chooses from for one value: the displayed value's variants (proper-cased), the slot's label
+        and each form's template variants, in the order they are drawn. Read once per template data, domain and side."""
+        plans = _PLANS.get((id(self.spec), id(self.domain), self.side))
+        if plans is None or plans[0] is not self.spec or plans[1] is not self.domain:
+            if len(_PLANS) >= 64:
+                _PLANS.clear()
+            plans = _PLANS[(id(self.spec), id(self.domain), self.side)] = (self.spec, self.domain, {})
+        plan = plans[2].get((slot, value))
+        if plan is None:
+            plan = plans[2][(slot, value)] = self._make_form_plan(slot, value)
+        return plan
+
+    def _make_form_plan(self, slot: str, value: str) -> tuple[Any, str, tuple[tuple[str, Any], ...]]:
         spec = self._side(self.slot_spec(slot))
         key = FLAG_VALUES.get(value, value) if self.is_flag(slot) else value
         entry = self._side(spec.get("values", {}).get(key, {}))
@@ -152,15 +175,10 @@ class Phrases:
         else:
             positional = {f: base[f] for f in POSITIONAL if f in base}
         say = entry.get("say", slot_level.get("say", base.get("say")))
-        label = self.label(slot)
-        shown = self.display(slot, value)
-        out = {}
-        for form, t in list(positional.items()) + [("say", say)]:
-            if t is not None:
-                out[form] = fill(self.c.pick(t), value=shown, label=label)
-        if "say" not in out:
-            out["say"] = out.get("pre") or out.get("post") or out.get("noun") or shown
-        return out
+        shown = spec.get("display", {}).get(value, value)
+        shown = self.proper_case(shown) if isinstance(shown, str) else tuple(self.proper_case(v) for v in shown)
+        templates = tuple((form, t) for form, t in list(positional.items()) + [("say", say)] if t is not None)
+        return shown, self.label(slot), templates
 
     def say(self, slot: str, value: str) -> str:
         return self.forms(slot, value)["say"]

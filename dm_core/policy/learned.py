@@ -64,9 +64,9 @@ class LearnedPolicy(Policy):
         greedy = np.where(m, value, -np.inf)
         explored = bool(greedy[idx] < greedy.max() - 1e-12 * max(1.0, abs(greedy.max())))
         sigma = np.sqrt(np.maximum(var, 0.0))
-        candidates = [{"action": a, "q": float(value[i]), "sigma": float(sigma[i]),
-                       "score": float(scores[i]) if m[i] else None, "allowed": bool(m[i])}
-                      for i, a in enumerate(self.feature_map.actions)]
+        candidates = [{"action": a, "q": q, "sigma": sd, "score": sc if ok else None, "allowed": ok}
+                      for a, q, sd, sc, ok in zip(self.feature_map.actions, value.tolist(), sigma.tolist(),
+                                                  np.asarray(scores, dtype=float).tolist(), m.tolist())]
         return Decision(self.feature_map.actions[idx], idx, candidates, explored=explored)
 
     def greedy_index(self, state: SummaryState, mask: np.ndarray, rng: np.random.Generator) -> int:

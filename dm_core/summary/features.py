@@ -26,6 +26,8 @@ before keep their meaning; an unknown version is refused.
 
 from __future__ import annotations
 
+from bisect import bisect_right
+
 from typing import Any, Sequence
 
 import numpy as np
@@ -52,6 +54,9 @@ class FeatureMap:
         self.turn_edges = tuple(int(t) for t in turn_edges)
         self.offer_edges = tuple(int(t) for t in offer_edges)
         self.repeat_edges = tuple(int(t) for t in repeat_edges)
+        for group, edges in (("turn", self.turn_edges), ("offer", self.offer_edges), ("repeat", self.repeat_edges)):
+            if any(b <= a for a, b in zip(edges, edges[1:])):
+                raise ValueError(f"{group}_edges must be increasing, got {list(edges)}")
         c = np.array(self.rbf_centres)
         self._cx, self._cy = (g.ravel() for g in np.meshgrid(c, c, indexing="ij"))
         self._uact = {t: i for i, t in enumerate(UACT_TYPES)}
@@ -104,11 +109,11 @@ class FeatureMap:
         psi[self._o_p + self._p[state.p_status]] = 1.0
         psi[self._o_h + self._h[state.h_status]] = 1.0
         psi[self._o_req] = 1.0 if state.requests_pending else 0.0
-        psi[self._o_turn + int(np.searchsorted(self.turn_edges, state.turn, side="right"))] = 1.0
+        psi[self._o_turn + bisect_right(self.turn_edges, state.turn)] = 1.0
         if self.offer_edges:
-            psi[self._o_offers + int(np.searchsorted(self.offer_edges, state.offers, side="right"))] = 1.0
+            psi[self._o_offers + bisect_right(self.offer_edges, state.offers)] = 1.0
         if self.repeat_edges:
-            psi[self._o_repeats + int(np.searchsorted(self.repeat_edges, state.repeats, side="right"))] = 1.0
+            psi[self._o_repeats + bisect_right(self.repeat_edges, state.repeats)] = 1.0
         if self.slots:
             if len(state.slots) != 2 * len(self.slots):
                 raise ValueError(f"the feature map needs the top two masses of {len(self.slots)} slots, "

@@ -37,6 +37,8 @@ an action its mask forbids raises ``ValueError`` (under ``scratch`` the dialogue
 
 from __future__ import annotations
 
+import functools
+
 from typing import Any, Iterable
 
 from dm_core import acts
@@ -105,6 +107,7 @@ def _last_real_venue(history: Iterable[str], domain: Domain) -> str | None:
     return None
 
 
+@functools.lru_cache(maxsize=4096)
 def _method(user_act: str, offered: bool) -> str:
     """PyDial's method label of a user turn (belieftracking/baseline.py ``labels``)."""
     try:

@@ -114,3 +114,11 @@ def test_a_policy_file_from_before_the_history_features_keeps_its_layout():
 def test_an_unknown_feature_map_version_is_refused():
     with pytest.raises(ValueError, match="feature map"):
         FeatureMap.from_dict({**FeatureMap().to_dict(), "version": 99})
+
+
+@pytest.mark.parametrize("group", ["turn_edges", "offer_edges", "repeat_edges"])
+def test_bucket_edges_must_increase(group):
+    with pytest.raises(ValueError, match=group):
+        FeatureMap(**{group: (4, 2)})
+    with pytest.raises(ValueError, match=group):
+        FeatureMap(**{group: (2, 2)})
