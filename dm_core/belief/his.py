@@ -228,7 +228,7 @@ class HISBelief:
         asked: dict[str, float] = {}
         venues: dict[str, float] = {}
         for (user, _), p in zip(nbest, u_post.tolist()):
-            for t in set(user.types):
+            for t in dict.fromkeys(user.types):
                 types[t] = types.get(t, 0.0) + p
             for slot in user.requests:
                 asked[slot] = asked.get(slot, 0.0) + p

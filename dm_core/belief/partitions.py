@@ -305,8 +305,10 @@ class PartitionSet:
         """Every partition as ``describe`` gives it, the excluded values as sorted lists, in one pass."""
         sp = self.space
         slots, values, column_value = sp.slots, sp.values, sp.column_value
-        fixed = self.fixed.tolist()
-        out = [({slots[s]: values[s][f] for s, f in enumerate(row) if f >= 0}, {}) for row in fixed]
+        out: list[tuple[dict[str, str], dict[str, list[str]]]] = [({}, {}) for _ in range(len(self))]
+        rows, cols = np.nonzero(self.fixed >= 0)  # row by row, each row's slots in order
+        for i, s, f in zip(rows.tolist(), cols.tolist(), self.fixed[rows, cols].tolist()):
+            out[i][0][slots[s]] = values[s][f]
         open_cols = self.excl & (self.fixed[:, sp.column_slot] < 0)
         rows, cols = np.nonzero(open_cols)
         col_slot = sp.column_slot.tolist()
