@@ -12,7 +12,8 @@ misses the goal, because the user changed its goal, the offer stated a wrong val
 constraint the user had said (the belief lost it), or one the user had never said; the user gave up (after
 a no-match or otherwise); the requests were answered for another venue than the last one offered; the
 requests were left unanswered or answered wrongly. docs/dialogue-manager.md has the counts before and
-after issue 11's fixes.
+after issue 11's fixes. Also printed: the mean number of user turns, the task return (−1 a turn, +20 on success, as the
+learner is rewarded) and the summary action each dialogue opened with after the greeting.
 """
 
 from __future__ import annotations
@@ -26,17 +27,19 @@ import numpy as np
 from dm_core.acts import parse
 from dm_core.dialogue import Dialogue
 from dm_core.domain import VenueDB, load_domain
+from dm_core.experiments.episode import SUCCESS_REWARD, TURN_REWARD
 from dm_core.policy import Policy, load_policy
 from dm_core.simulation import UserSimulator, task_success
 from dm_core.simulation.goal import Goal, norm, venue_named
 
 
 def run(domain, user: str, error_model: str, seeds: int, dialogues: int,
-        policy: Policy | None = None) -> tuple[int, list[dict]]:
-    """Run ``policy`` (the expert by default) greedily; returns the number of dialogues and the failed ones
-    (goal, turns: system act, the user's true act and N-best, the summary action and state, h1)."""
+        policy: Policy | None = None) -> tuple[list[dict], list[dict]]:
+    """Run ``policy`` (the expert by default) greedily; returns every dialogue's outcome (success, system turns,
+    the action after the greeting; turns: the user's) and the failed dialogues (goal, turns: system act, the user's true act and
+    N-best, the summary action and state, h1)."""
     policy = policy or load_policy("expert", domain)
-    failed, total = [], 0
+    failed, outcomes = [], []
     for seed in range(seeds):
         sim = UserSimulator(domain, profile="average", error_rate=0.15, nbest=3,
                             rng=np.random.default_rng([seed, 7, 1]), user=user, error_model=error_model)
@@ -56,11 +59,13 @@ def run(domain, user: str, error_model: str, seeds: int, dialogues: int,
                 if nxt.ended and nxt.ended_by in ("user", "limit"):
                     log.append({"sys": nxt.act})
                     break
-            total += 1
-            if not (dlg.ended_by != "limit" and task_success(sim.goal, domain, [t["sys"] for t in log])):
+            ok = dlg.ended_by != "limit" and task_success(sim.goal, domain, [t["sys"] for t in log])
+            outcomes.append({"success": ok, "turns": sum("usr" in t for t in log),
+                             "opening": log[0]["action"] if log else None})
+            if not ok:
                 failed.append({"seed": seed, "k": k, "goal0": goal0, "goal": sim.goal.to_dict(),
                                "ended_by": dlg.ended_by, "gave_up": sim.user.gave_up, "log": log})
-    return total, failed
+    return outcomes, failed
 
 
 def classify(d: dict, domain) -> str:
@@ -101,14 +106,20 @@ def main() -> None:
     ap.add_argument("--policy", default="expert", help="expert (default) or a saved policy file, run greedily")
     args = ap.parse_args()
     domain = load_domain(args.domain)
-    total, failed = run(domain, args.user, args.error_model, args.seeds, args.dialogues,
-                        load_policy(args.policy, domain))
+    outcomes, failed = run(domain, args.user, args.error_model, args.seeds, args.dialogues,
+                           load_policy(args.policy, domain))
+    total = len(outcomes)
     if args.out:
         with open(args.out, "w") as f:
             f.writelines(json.dumps(d) + "\n" for d in failed)
     causes = collections.Counter(classify(d, domain) for d in failed)
     print(json.dumps({"domain": args.domain, "policy": args.policy, "user": args.user, "error_model": args.error_model,
-                      "dialogues": total, "success": round(1 - len(failed) / total, 4), "causes": dict(causes.most_common())}))
+                      "dialogues": total, "success": round(1 - len(failed) / total, 4),
+                      "turns": round(float(np.mean([o["turns"] for o in outcomes])), 2),
+                      "task_return": round(float(np.mean([TURN_REWARD * o["turns"] + SUCCESS_REWARD * o["success"]
+                                                          for o in outcomes])), 2),
+                      "opening": dict(collections.Counter(o["opening"] for o in outcomes).most_common()),
+                      "causes": dict(causes.most_common())}))
 
 
 if __name__ == "__main__":
