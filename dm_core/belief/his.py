@@ -31,7 +31,7 @@ def _run_starts(sorted_keys: np.ndarray) -> np.ndarray:
     change = np.empty(sorted_keys.size, dtype=bool)
     change[:1] = True
     np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=change[1:])
-    return np.flatnonzero(change)
+    return change.nonzero()[0]
 
 
 @dataclass(frozen=True)
@@ -258,7 +258,7 @@ class HISBelief:
             child_of[parents] = children
             share = np.zeros(len(self.parts))
             share[parents] = frac
-            idx = np.flatnonzero(child_of[self._part] >= 0)
+            idx = (child_of[self._part] >= 0).nonzero()[0]
             if idx.size == 0:
                 continue
             f = share[self._part[idx]]

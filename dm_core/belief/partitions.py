@@ -178,7 +178,7 @@ class PartitionSet:
 
     def _split_rows(self, s: int, v: int, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Split the given partitions into slot s = v (appended) and a remainder that excludes v."""
-        rows = np.flatnonzero(rows)
+        rows = rows.nonzero()[0]
         if rows.size == 0:
             return rows, rows, np.zeros(0)
         self._described.clear()
@@ -227,7 +227,7 @@ class PartitionSet:
                 targets &= app
             else:
                 e = sp.entity
-                for t in np.flatnonzero(sp.applies[:-1, s]):
+                for t in sp.applies[:-1, s].nonzero()[0]:
                     rows = need & (self.fixed[:, e] == OPEN) & ~self.excl[:, sp.offsets[e] + t]
                     need_len = len(self)
                     op = self._split_rows(e, int(t), rows)
@@ -366,7 +366,7 @@ class PartitionSet:
         par = self.parent[self.node]
         order = np.argsort(par, kind="stable")
         sp = par[order]
-        same = np.flatnonzero((sp[1:] == sp[:-1]) & (sp[1:] >= 0))
+        same = ((sp[1:] == sp[:-1]) & (sp[1:] >= 0)).nonzero()[0]
         a, b = order[same], order[same + 1]
         differs = self.fixed[a] != self.fixed[b]
         s = differs.argmax(axis=1)
