@@ -114,6 +114,8 @@ def hypothesis_slot_beliefs(belief: BeliefState, slots: Sequence[str]) -> dict[s
 
 def top_values(masses: Mapping[str, float]) -> list[tuple[str, float]]:
     """A slot's values by mass, highest first (by name on ties)."""
+    if len(masses) < 2:
+        return list(masses.items())
     return sorted(masses.items(), key=lambda kv: (-kv[1], kv[0]))
 
 
