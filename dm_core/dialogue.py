@@ -183,7 +183,8 @@ class Dialogue:
             if not hyps or any(not np.isfinite(c) or c < 0 for _, c in hyps):
                 raise ValueError("ASR N-best must be a non-empty list of (transcript, confidence >= 0)")
             parser = self.parser
-            return list(parser.parse_nbest(hyps, **ctx) if _accepts_context(parser.parse_nbest) else parser.parse_nbest(hyps))
+            parsed = parser.parse_nbest(hyps, **ctx) if _accepts_context(parser.parse_nbest) else parser.parse_nbest(hyps)
+            return list(parsed)
         out = []
         for a, p in user_acts:
             p = float(p)

@@ -35,8 +35,8 @@ from dm_core.simulation.goal import Goal, norm, venue_named
 
 def run(domain, user: str, error_model: str, seeds: int, dialogues: int,
         policy: Policy | None = None) -> tuple[list[dict], list[dict]]:
-    """Run ``policy`` (the expert by default) greedily; returns every dialogue's outcome (success, system turns,
-    the action after the greeting; turns: the user's) and the failed dialogues (goal, turns: system act, the user's true act and
+    """Run ``policy`` (the expert by default) greedily. Returns every dialogue's outcome (success, the user's turns,
+    the action after the greeting) and the failed dialogues (goal, turns: system act, the user's true act and
     N-best, the summary action and state, h1)."""
     policy = policy or load_policy("expert", domain)
     failed, outcomes = [], []
