@@ -1,6 +1,7 @@
 """How a study's stuck seeds end their dialogues (protocol aneg-stuck-covariance, section 3).
 
-A seed is stuck when its greedy test success at the last checkpoint is below 50%. For each condition the
+A seed is stuck when its greedy test success at the last checkpoint is below ``report.STUCK`` (50%), as in the
+study reports. For each condition the
 script prints the stuck seeds and how their last 100 training dialogues ended: closed by the system's bye
 within 2 turns, left by the user after a failure, or otherwise. Fisher's exact test compares the stuck
 counts of two conditions (``--compare A B``). Usage::
@@ -17,7 +18,8 @@ import json
 import re
 from pathlib import Path
 
-from scipy.stats import fisher_exact
+from dm_core.experiments.report import STUCK
+from dm_core.experiments.stats import fisher_exact
 
 UNIT = re.compile(r"^(?P<cond>.+?)__(?P<setting>.+)__s(?P<seed>\d+)\.csv$")
 
@@ -43,7 +45,6 @@ def read(units: Path) -> dict[str, list[dict]]:
         tests = list(csv.DictReader(open(f.with_suffix(".test.csv"))))
         rows = list(csv.DictReader(open(f)))[-100:]
         out[m["cond"]].append({"seed": int(m["seed"]), "test": float(tests[-1]["test_success"]),
-                               "at": int(tests[-1]["dialogue"]),
                                "endings": dict(collections.Counter(ending(r) for r in rows).most_common())})
     return out
 
@@ -56,7 +57,7 @@ def main() -> None:
     data = read(args.units)
     report: dict = {}
     for cond, seeds in data.items():
-        stuck = [s for s in seeds if s["test"] < 0.5]
+        stuck = [s for s in seeds if s["test"] < STUCK]
         total = collections.Counter()
         for s in stuck:
             total.update(s["endings"])
@@ -65,7 +66,8 @@ def main() -> None:
     if args.compare:
         a, b = (report[c] for c in args.compare)
         table = [[a["stuck"], a["seeds"] - a["stuck"]], [b["stuck"], b["seeds"] - b["stuck"]]]
-        report["fisher"] = {"conditions": args.compare, "table": table, "p": float(fisher_exact(table)[1])}
+        report["fisher"] = {"conditions": args.compare, "table": table,
+                            "p": fisher_exact(a["stuck"], a["seeds"], b["stuck"], b["seeds"])}
     print(json.dumps(report, indent=1))
 
 
