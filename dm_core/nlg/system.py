@@ -158,7 +158,7 @@ class NLG(Renderer):
         name = act.value_of("name")
         pairs = [(s, v) for s, v in act.pairs() if s != "name"]
         if name == "none":
-            return self._nomatch(pairs)
+            return self._nomatch(pairs, [(s, v) for s, v in act.negated_pairs() if s != "name"])
         if name is None and not pairs:
             return self.say("null")
         venue = self.domain.db.by_name(name) if name else None
@@ -232,8 +232,14 @@ class NLG(Renderer):
         return {"np": self.phrases.noun_phrase(pairs, entity), "slots": self.phrases.labels(changeable, "or", the=False),
                 "slots_the": self.phrases.labels(changeable, "or")}
 
-    def _nomatch(self, pairs: Pairs) -> str:
+    def _nomatch(self, pairs: Pairs, excluded: Pairs = ()) -> str:
+        """No venue matches the constraints; ``excluded``, the values the search left out because the user ruled
+        them out, are said too, so that a user misheard saying "not that" can object."""
         pairs = [(s, v) for s, v in pairs if v.lower() not in UNKNOWN_VALUES]
+        if excluded:
+            return self.say("nomatch_excluding", np=self.phrases.noun_phrase(pairs, self.phrases.entity_of(pairs),
+                                                                              negative=True),
+                            excluded=join_words([self.phrases.say(s, v) for s, v in excluded], "or"))
         if not pairs:
             return self.say("nomatch_empty")
         entity = self.phrases.entity_of(pairs)

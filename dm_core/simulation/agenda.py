@@ -306,6 +306,13 @@ class AgendaUser:
         """The ``(slot, value said)`` pairs whose value is not the user's."""
         return [(s, v) for s, v in pairs if s in self.domain.informable and norm(v) != self.true_value(s)]
 
+    def _ruled_out_wrongly(self, a: Act) -> list[str]:
+        """The slots of a system act's ``slot!=value`` items that conflict with the goal: they rule out the user's
+        own value, or a value of a slot the user does not mind about (PyDial's user, too, corrects any stated item
+        of a no-match that conflicts with its goal, ``!=`` items included)."""
+        return list(dict.fromkeys(s for s, v in a.negated_pairs()
+                                  if s in self.domain.informable and self.true_value(s) in (DONTCARE, norm(v))))
+
     def _correction(self, wrong: Sequence[tuple[str, str]]) -> Act:
         """The act correcting wrongly heard values, in the behaviour's negation form."""
         form = self.behaviour.negation
@@ -459,8 +466,12 @@ class AgendaUser:
 
     def _no_match(self, a: Act) -> None:
         wrong = self._wrong([(s, v) for s, v in a.pairs() if s != "name"])
-        if wrong:
-            self._push(self._correction(wrong))
+        ruled_out = self._ruled_out_wrongly(a)
+        if wrong or ruled_out:
+            if ruled_out:
+                self._push(Act("inform", tuple(Item(s, self.true_value(s)) for s in ruled_out)))
+            if wrong:
+                self._push(self._correction(wrong))
         elif self.declined:  # asked for another venue, there is none: the first one, then
             self._push(Act("inform", (Item("name", self.declined.pop()),)))
         elif self.step < len(self.goal.alternatives):

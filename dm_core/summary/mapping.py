@@ -10,7 +10,8 @@ the database (the actions themselves are in ``dm_core.summary.his_actions``).
 - select: ``select(slot=v1,slot=v2)`` with the values of h1 and h2 for the one slot they differ on;
 - offer: ``inform(name=X, <h1's constraints>, <X's values of the other slots that apply to it>)``, X the
   first matching venue not offered yet (the first
-  matching one if all were), or ``inform(name=none, <constraints>)`` when nothing matches; right after
+  matching one if all were), or ``inform(name=none, <constraints>, <slot!=value for each value the user ruled
+  out>)`` when nothing matches; right after
   the user asked for something else (reqalts) it is offeralt, so the venue just rejected is not offered again;
 - offeralt: the same with a matching venue not offered yet; when every match was offered, the one offered
   last again (the NLG says it is the only one); ``inform(name=none, ...)`` only when nothing matches;
@@ -29,7 +30,8 @@ from dm_core.acts import Act, Item
 from dm_core.domain import DONTCARE, Domain
 from dm_core.summary.belief_state import BeliefState, GoalHypothesis
 from dm_core.summary.goal import (
-    applicable_slots, goal_of, matching_mask, pending_requests, select_slot, split_entropy, unconfirmed, unfilled_slots, venue_in_focus,
+    applicable_slots, excluded_of, goal_of, matching_mask, pending_requests, select_slot, split_entropy, unconfirmed, unfilled_slots,
+    venue_in_focus,
 )
 
 
@@ -53,6 +55,14 @@ def next_slot(h: GoalHypothesis | None, domain: Domain) -> str | None:
 
 def _constraints(goal: dict[str, str], domain: Domain) -> list[Item]:
     return [Item(s, goal[s]) for s in domain.informable if s in goal and goal[s] != DONTCARE]
+
+
+def _exclusions(h: GoalHypothesis | None, goal: dict[str, str], domain: Domain) -> list[Item]:
+    """``slot!=value`` for each value the user ruled out in h on a slot with no value of its own: a no-match states
+    everything its search left out, so that a user whose "not that" was misheard can object."""
+    excluded = excluded_of(h, domain)
+    return [Item(s, _safe(v), negated=True) for s in domain.informable if s in excluded and s not in goal
+            for v in sorted(excluded[s]) if v != DONTCARE]
 
 
 def _marginal(belief: BeliefState, slot: str, value: str) -> float:
@@ -114,7 +124,8 @@ def _offer(h: GoalHypothesis | None, belief: BeliefState, domain: Domain, altern
     fresh = [i for i in matches if _safe(domain.db.venues[i].get("name", "")) not in seen]
     pick = fresh[0] if fresh else (matches[0] if matches and not alternative else _offered_match(matches, belief, domain))
     if pick is None:
-        return str(Act("inform", (Item("name", "none"),) + tuple(_constraints(goal, domain))))
+        return str(Act("inform", (Item("name", "none"),) + tuple(_constraints(goal, domain))
+                       + tuple(_exclusions(h, goal, domain))))
     venue = domain.db.venues[pick]
     return str(Act("inform", (Item("name", _safe(venue["name"])),) + tuple(_constraints(goal, domain))
                    + tuple(_described(venue, goal, domain))))

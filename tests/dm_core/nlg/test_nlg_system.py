@@ -83,6 +83,16 @@ def test_no_match_says_what_and_invites_a_change(towninfo):
     assert "any part of town" in text and "change the food" in text
 
 
+def test_no_match_says_the_values_it_left_out(towninfo, camrest):
+    for rng in _seeds():
+        text = NLG(towninfo, rng).render("inform(name=none,type=restaurant,area=east,food=chinese,pricerange!=moderate)")
+        assert "Chinese restaurant" in text and "east" in text and "moderately priced" in text
+        assert text.endswith("?")
+        assert_clean(text, "inform(name=none,type=restaurant,area=east,food=chinese,pricerange!=moderate)")
+    text = NLG(camrest).render("inform(name=none,food=indian,area!=centre,area!=north)")
+    assert "Indian" in text and "centre" in text and "north" in text
+
+
 def test_dontcare_reads_as_any(towninfo, camrest):
     for rng in _seeds():
         for domain in (towninfo, camrest):

@@ -106,6 +106,26 @@ def test_nothing_matches_gives_a_relaxation_then_up(towninfo, make_user, express
     assert not u.finished
 
 
+def test_a_no_match_ruling_out_the_users_value_or_one_it_does_not_mind_is_corrected(towninfo, make_user, express):
+    """A no-match's ``slot!=value`` items are checked against the goal, as PyDial's user checks every item of a
+    no-match: ruling out the user's own value, or a value of a slot it does not mind about, is corrected by
+    saying what it wants; ruling out a value it does not want is not."""
+    venue, goal = express
+    other = "north" if venue["area"] != "north" else "south"
+    wanted = dict(goal.constraints)
+    for ruled_out, reply in (({"pricerange": venue["pricerange"]}, f"inform(pricerange={venue['pricerange']})"),
+                             ({"food": "chinese"}, "inform(food=dontcare)")):
+        u = make_user(towninfo)
+        u.reset(goal)
+        (s, v), = ruled_out.items()
+        assert u.respond(none_act(wanted)[:-1] + f",{s}!={v})") == reply
+        assert not u.finished
+    u = make_user(towninfo)
+    u.reset(goal)
+    assert u.respond(none_act(wanted)[:-1] + f",area!={other})") == "bye()"
+    assert u.gave_up
+
+
 def test_informs_answer_requests_and_a_wrong_value_is_asked_again(user, express):
     venue = express[0]
     user.respond(offer_act(venue, []))

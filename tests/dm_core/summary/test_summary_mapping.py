@@ -103,6 +103,25 @@ def test_offer_without_a_match_says_none(towninfo, driven):
     assert master_act("offer", b, towninfo) == "inform(type=hotel,name=none,pricerange=free,stars=5)"
 
 
+def test_a_no_match_states_the_values_the_user_ruled_out(towninfo, driven):
+    """Issue 11: a no-match that said only the constraints hid what its search left out. A misheard "not
+    moderate" then made "no Chinese restaurant in the east" a claim the user, who wanted a moderate one there,
+    could only believe and give up on. It states each value ruled out (never ``dontcare``), so the user can
+    object."""
+    b = driven(towninfo, [("hello()", [("inform(type=restaurant,area=east,food=chinese)", 0.9)]),
+                          ("request(pricerange)", [("deny(pricerange=moderate)", 0.9)])])
+    constraints = {"type": "restaurant", "area": "east", "food": "chinese"}
+    assert towninfo.db.count(constraints) and all(v["pricerange"] == "moderate" for v in towninfo.db.query(constraints))
+    a = _act(master_act("offer", b, towninfo))
+    assert a.value_of("name") == "none"
+    assert dict(a.pairs()) == {"name": "none", **constraints}
+    assert a.negated_pairs() == (("pricerange", "moderate"),)
+    assert acts.canonical(str(a)) == str(a)
+    b = driven(towninfo, [("hello()", [("inform(type=hotel)", 0.9)]), ("request(stars)", [("inform(stars=5)", 0.9)]),
+                          ("request(pricerange)", [("inform(pricerange=free)", 0.9)])])
+    assert not _act(master_act("offer", b, towninfo)).negated_pairs()
+
+
 def test_inform_gives_the_requested_attributes_of_the_venue_in_focus(towninfo, camrest, driven):
     b = driven(towninfo, SOUTH_CHINESE)
     b.observe_system_act(OFFER)
