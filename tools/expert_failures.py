@@ -6,14 +6,15 @@
 
 Seeds s = 0..N-1, 50 dialogues each (the user and the dialogue take the seeded streams [s, 7, 1] and
 [s, 7, 2], not the study's; the goals come from a stream of their own, so every policy and user of a seed
-gets the same goals), 15% error, profile average, 30 turns, bye rule strict. The classes (first that
-applies; read against the user's final goal): the turn limit; no venue offered; the last venue offered
-misses the goal, because the user changed its goal, the offer stated a wrong value, it left out a
-constraint the user had said (the belief lost it), or one the user had never said; the user gave up (after
-a no-match or otherwise); the requests were answered for another venue than the last one offered; the
-requests were left unanswered or answered wrongly. docs/dialogue-manager.md has the counts before and
-after issue 11's fixes. Also printed: the mean number of user turns, the task return (−1 a turn, +20 on success, as the
-learner is rewarded) and the summary action each dialogue opened with after the greeting.
+gets the same goals), 15% error, profile average, 30 turns, bye rule strict; as in the studies, the user's
+bye ends the dialogue whether or not the system heard it, and success is judged on the acts the user heard.
+The classes (first that applies; read against the user's final goal): the turn limit; no venue offered; the
+last venue offered misses the goal, because the user changed its goal, the offer stated a wrong value, it
+left out a constraint the user had said (the belief lost it), or one the user had never said; the user gave
+up (after a no-match or otherwise); the requests were answered for another venue than the last one offered;
+the requests were left unanswered or answered wrongly. docs/dialogue-manager.md has the counts before and
+after issue 11's fixes. Also printed: the mean number of user turns, the task return (−1 a turn, +20 on
+success, as the learner is rewarded) and the summary action each dialogue opened with after the greeting.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from dm_core.dialogue import Dialogue
 from dm_core.domain import VenueDB, load_domain
 from dm_core.experiments.episode import SUCCESS_REWARD, TURN_REWARD
 from dm_core.policy import Policy, load_policy
-from dm_core.simulation import UserSimulator, task_success
+from dm_core.simulation import UserSimulator
 from dm_core.simulation.goal import Goal, norm, venue_named
 
 
@@ -56,15 +57,16 @@ def run(domain, user: str, error_model: str, seeds: int, dialogues: int,
                 log.append({"sys": turn.act, "usr": reply.true_act, "nbest": reply.nbest, "action": nxt.action,
                             "state": nxt.state.to_dict(), "h1": nxt.belief[0] if nxt.belief else None})
                 turn = nxt
-                if nxt.ended and nxt.ended_by in ("user", "limit"):
+                if reply.finished or (nxt.ended and nxt.ended_by in ("user", "limit")):
                     log.append({"sys": nxt.act})
                     break
-            ok = dlg.ended_by != "limit" and task_success(sim.goal, domain, [t["sys"] for t in log])
+            ended_by = "user" if reply.finished else dlg.ended_by
+            ok = ended_by != "limit" and sim.success()
             outcomes.append({"success": ok, "turns": sum("usr" in t for t in log),
                              "opening": log[0]["action"] if log else None})
             if not ok:
                 failed.append({"seed": seed, "k": k, "goal0": goal0, "goal": sim.goal.to_dict(),
-                               "ended_by": dlg.ended_by, "gave_up": sim.user.gave_up, "log": log})
+                               "ended_by": ended_by, "gave_up": sim.user.gave_up, "log": log})
     return outcomes, failed
 
 
