@@ -236,13 +236,12 @@ class NLG(Renderer):
         """No venue matches the constraints; ``excluded``, the values the search left out because the user ruled
         them out, are said too, so that a user misheard saying "not that" can object."""
         pairs = [(s, v) for s, v in pairs if v.lower() not in UNKNOWN_VALUES]
+        entity = self.phrases.entity_of(pairs)
         if excluded:
-            return self.say("nomatch_excluding", np=self.phrases.noun_phrase(pairs, self.phrases.entity_of(pairs),
-                                                                              negative=True),
+            return self.say("nomatch_excluding", np=self.phrases.noun_phrase(pairs, entity, negative=True),
                             excluded=join_words([self.phrases.say(s, v) for s, v in excluded], "or"))
         if not pairs:
             return self.say("nomatch_empty")
-        entity = self.phrases.entity_of(pairs)
         fields = self._nomatch_fields(pairs)
         slots = {"slots": fields["slots"], "slots_the": fields["slots_the"]}
         wanted = {s: v for s, v in pairs if v != DONTCARE}
