@@ -16,8 +16,10 @@ def offer_act(venue: dict, slots) -> str:
     return format_acts([Act("inform", tuple(items))])
 
 
-def none_act(constraints: dict) -> str:
+def none_act(constraints: dict, ruled_out: dict | None = None) -> str:
+    """``inform(name=none, <constraints>, <slot!=value for each ruled-out value>)``."""
     items = [Item("name", "none")] + [Item(s, v) for s, v in constraints.items() if v != DONTCARE]
+    items += [Item(s, v, negated=True) for s, v in (ruled_out or {}).items()]
     return format_acts([Act("inform", tuple(items))])
 
 

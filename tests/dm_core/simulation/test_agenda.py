@@ -117,12 +117,11 @@ def test_a_no_match_ruling_out_the_users_value_or_one_it_does_not_mind_is_correc
                              ({"food": "chinese"}, "inform(food=dontcare)")):
         u = make_user(towninfo)
         u.reset(goal)
-        (s, v), = ruled_out.items()
-        assert u.respond(none_act(wanted)[:-1] + f",{s}!={v})") == reply
+        assert u.respond(none_act(wanted, ruled_out)) == reply
         assert not u.finished
     u = make_user(towninfo)
     u.reset(goal)
-    assert u.respond(none_act(wanted)[:-1] + f",area!={other})") == "bye()"
+    assert u.respond(none_act(wanted, {"area": other})) == "bye()"
     assert u.gave_up
 
 
