@@ -8,7 +8,8 @@ the database (the actions themselves are in ``dm_core.summary.his_actions``).
 - confreq: ``confreq(<h1's ungrounded values>, <next slot>)`` (implicit confirmation plus a request);
 - confirm: ``confirm(slot=v)`` for h1's ungrounded value with the lowest marginal over the partitions;
 - select: ``select(slot=v1,slot=v2)`` with the values of h1 and h2 for the one slot they differ on;
-- offer: ``inform(name=X, <h1's constraints>, <X's values of the other slots that apply to it>)``, X the
+- offer: ``inform(name=X, <h1's constraints>, <X's values of the other slots that apply to it>)`` (other: no value
+  in h1, or ``dontcare``), X the
   first matching venue not offered yet (the first
   matching one if all were), or ``inform(name=none, <constraints>, <slot!=value for each value the user ruled
   out>)`` when nothing matches; right after
@@ -132,12 +133,13 @@ def _offer(h: GoalHypothesis | None, belief: BeliefState, domain: Domain, altern
 
 
 def _described(venue: dict[str, str], goal: dict[str, str], domain: Domain) -> list[Item]:
-    """The venue's values of the slots that apply to it and the user has not constrained: an offer says what
-    the venue is, so that a user who wants something else there can say so (issue 11: users who check
-    only what the offer states took venues that broke a constraint they had not yet been asked about)."""
+    """The venue's values of the slots that apply to it and the user has not constrained (no value, or
+    ``dontcare``): an offer says what the venue is, so that a user who wants something else there can say so
+    (issue 11: users who check only what the offer states took venues that broke a constraint they had not
+    yet been asked about, or whose "don't care" was misheard)."""
     etype = {domain.entity_slot: venue[domain.entity_slot]} if domain.entity_slot and venue.get(domain.entity_slot) else {}
     return [Item(s, _safe(venue[s])) for s in applicable_slots({**goal, **etype}, domain)
-            if s not in goal and s in domain.informable and venue.get(s)]
+            if goal.get(s, DONTCARE) == DONTCARE and s in domain.informable and venue.get(s)]
 
 
 def _offered_match(matches: list[int], belief: BeliefState, domain: Domain) -> int | None:

@@ -81,6 +81,17 @@ def test_offer_names_the_first_matching_venue_with_the_constraints(towninfo, dri
     assert master_act("offer", b, towninfo) == str(a)
 
 
+def test_an_offer_states_the_venues_value_of_a_slot_the_user_does_not_mind(towninfo, driven):
+    """Issue 11: an offer stated nothing of a slot the belief held as ``dontcare``, so a user whose wish there
+    was misheard as "don't care" could not tell that the venue broke it."""
+    b = driven(towninfo, SOUTH_CHINESE[:2] + [("request(area)", [("inform(area=dontcare)", 0.9)])])
+    assert b.hypotheses(1)[0].goal.get("area") == "dontcare"
+    said = dict(_act(master_act("offer", b, towninfo)).pairs())
+    venue = towninfo.db.by_name(said["name"])
+    assert said["area"] == venue["area"] != "dontcare"
+    assert said["food"] == "chinese" and venue["food"] == "chinese"
+
+
 def test_offeralt_moves_on_to_a_venue_not_offered_yet(towninfo, driven):
     b = driven(towninfo, SOUTH_CHINESE[:2])
     matching = [v["name"] for v in towninfo.db.query({"type": "restaurant", "food": "chinese"})]
