@@ -6,8 +6,9 @@
 
 Seeds s = 0..N-1, 50 dialogues each (the user and the dialogue take the seeded streams [s, 7, 1] and
 [s, 7, 2], not the study's; the goals come from a stream of their own, so every policy and user of a seed
-gets the same goals), 15% error, profile average, 30 turns, bye rule strict; as in the studies, the user's
-bye ends the dialogue whether or not the system heard it, and success is judged on the acts the user heard.
+gets the same goals), 15% error, profile average, 30 turns, bye rule strict; each dialogue is the studies'
+``run_episode`` (without learning), traced by its observer: the user's bye ends it whether or not the system
+heard it, and success is judged on the acts the user heard.
 The classes (first that applies; read against the user's final goal): the turn limit; no venue offered; the
 last venue offered misses the goal, because the user changed its goal, the offer stated a wrong value, it
 left out a constraint the user had said (the belief lost it), or one the user had never said; the user gave
@@ -28,45 +29,50 @@ import numpy as np
 from dm_core.acts import parse
 from dm_core.dialogue import Dialogue
 from dm_core.domain import VenueDB, load_domain
-from dm_core.experiments.episode import SUCCESS_REWARD, TURN_REWARD
+from dm_core.experiments.episode import SUCCESS_REWARD, TURN_REWARD, run_episode
 from dm_core.policy import Policy, load_policy
 from dm_core.simulation import UserSimulator
 from dm_core.simulation.goal import Goal, norm, venue_named
 
 
+class _TracedUser(UserSimulator):
+    """The simulated user, keeping each dialogue's goal as it was drawn (a goal change replaces it)."""
+
+    def reset(self, goal=None) -> Goal:
+        drawn = super().reset(goal)
+        self.goal0 = drawn.to_dict()
+        return drawn
+
+
 def run(domain, user: str, error_model: str, seeds: int, dialogues: int,
         policy: Policy | None = None) -> tuple[list[dict], list[dict]]:
-    """Run ``policy`` (the expert by default) greedily. Returns every dialogue's outcome (success, the user's turns,
-    the action after the greeting) and the failed dialogues (goal, turns: system act, the user's true act and
-    N-best, the summary action and state, h1)."""
+    """Run ``policy`` (the expert by default) greedily through ``run_episode``, as the studies test it. Returns every
+    dialogue's outcome (success, the user's turns, the action after the greeting) and the failed dialogues (goal,
+    turns: system act, the user's true act and N-best, the summary action and state, h1)."""
     policy = policy or load_policy("expert", domain)
     failed, outcomes = [], []
     for seed in range(seeds):
-        sim = UserSimulator(domain, profile="average", error_rate=0.15, nbest=3,
-                            rng=np.random.default_rng([seed, 7, 1]), user=user, error_model=error_model)
+        sim = _TracedUser(domain, profile="average", error_rate=0.15, nbest=3,
+                          rng=np.random.default_rng([seed, 7, 1]), user=user, error_model=error_model)
         drng = np.random.default_rng([seed, 7, 2])
         for k in range(dialogues):
-            goal0 = sim.reset().to_dict()
-            dlg = Dialogue(domain, policy, rng=drng, explore=False, max_turns=30, bye_rule="strict")
-            turn, log = dlg.start(), []
-            while True:
-                reply = sim.reply(turn.act)
-                if turn.ended:
-                    break
-                nxt = dlg.step(acts=reply.nbest)
+            log: list[dict] = []
+            replies: list[str] = []
+
+            def trace(turn, reply, nxt) -> None:
                 log.append({"sys": turn.act, "usr": reply.true_act, "nbest": reply.nbest, "action": nxt.action,
                             "state": nxt.state.to_dict(), "h1": nxt.belief[0] if nxt.belief else None})
-                turn = nxt
-                if reply.finished or (nxt.ended and nxt.ended_by in ("user", "limit")):
-                    log.append({"sys": nxt.act})
-                    break
-            ended_by = "user" if reply.finished else dlg.ended_by
-            ok = ended_by != "limit" and sim.success()
-            outcomes.append({"success": ok, "turns": sum("usr" in t for t in log),
+                replies.append(nxt.act)
+
+            dlg = Dialogue(domain, policy, rng=drng, explore=False, max_turns=30, bye_rule="strict")
+            res = run_episode(dlg, sim, policy, learn=False, observe=trace)
+            if replies and res.ended_by in ("user", "limit"):
+                log.append({"sys": replies[-1]})
+            outcomes.append({"success": res.success, "turns": res.turns,
                              "opening": log[0]["action"] if log else None})
-            if not ok:
-                failed.append({"seed": seed, "k": k, "goal0": goal0, "goal": sim.goal.to_dict(),
-                               "ended_by": ended_by, "gave_up": sim.user.gave_up, "log": log})
+            if not res.success:
+                failed.append({"seed": seed, "k": k, "goal0": sim.goal0, "goal": sim.goal.to_dict(),
+                               "ended_by": res.ended_by, "gave_up": sim.user.gave_up, "log": log})
     return outcomes, failed
 
 

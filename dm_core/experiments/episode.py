@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -38,7 +39,7 @@ class EpisodeResult:
 
 
 def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper: Any = None, *,
-                learn: bool = True) -> EpisodeResult:
+                learn: bool = True, observe: Callable[[Any, Any, Any], None] | None = None) -> EpisodeResult:
     """Run one dialogue to its end; when ``learn``, feed every completed transition to ``policy.update``.
 
     Transition t is (state t, action t, reward, state t+1): −1 per system turn, +20 more on the terminal
@@ -49,6 +50,8 @@ def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper:
     to turn t, as a channel without turn ids would. A user who hangs up or says bye has left, whether or not the
     system heard it (as in PyDial's simulation loop and ``DialogueEnv``): transition t is terminal, the system's
     reply to that bye is spoken to no one, and success is judged on the acts the user heard (``user.success()``).
+    ``observe(turn, reply, next_turn)``, if given, sees every system turn the user answered and the system's
+    reply to it (a trace, as ``tools/expert_failures.py`` writes one); it must not change them.
     """
     user.reset()
     if shaper is not None:
@@ -86,6 +89,8 @@ def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper:
             dialogue.appraise(psi)
         nxt = dialogue.step(acts=reply.nbest)
         system_acts.append(nxt.act)
+        if observe is not None:
+            observe(turn, reply, nxt)
         if reply.finished or (nxt.ended and nxt.ended_by in ("user", "limit")):
             ended_by = "user" if reply.finished else nxt.ended_by
             success = ended_by != "limit" and user.success()

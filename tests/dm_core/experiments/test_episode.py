@@ -57,3 +57,19 @@ def test_the_expert_on_a_clean_channel_succeeds_and_a_misheard_bye_changes_nothi
                         misheard, ExpertPolicy(), learn=False)
         assert (a.success, a.turns, a.task_return) == (b.success, b.turns, b.task_return)
         assert a.ended_by == b.ended_by == "user" and a.success
+
+
+def test_an_observer_sees_every_answered_turn_and_changes_nothing(towninfo):
+    """``observe`` gets (system turn, the user's reply to it, the system's next turn) for each step, in order."""
+    for seed in range(4):
+        seen = []
+        runs = []
+        for observe in (None, lambda t, r, n: seen.append((t.act, r.true_act, n.act))):
+            user = UserSimulator(towninfo, error_rate=0.15, rng=seed)
+            dlg = Dialogue(towninfo, ExpertPolicy(), rng=np.random.default_rng(seed), explore=False)
+            runs.append(run_episode(dlg, user, dlg.policy, learn=False, observe=observe))
+        plain, traced = runs
+        assert plain.row() == traced.row() and plain.actions == traced.actions
+        assert len(seen) == traced.turns
+        assert seen[0][0] == "hello()"
+        assert all(nxt == sys_next for (_, _, nxt), (sys_next, _, _) in zip(seen, seen[1:]))
