@@ -6,9 +6,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from dm_core.dialogue import Dialogue
+from dm_core.dialogue import Dialogue, SystemTurn
 from dm_core.policy import Policy, Transition
-from dm_core.simulation import UserSimulator
+from dm_core.simulation import SimReply, UserSimulator
 from dm_core.summary.action_set import WASTED_TURN
 
 TURN_REWARD = -1.0
@@ -39,7 +39,8 @@ class EpisodeResult:
 
 
 def run_episode(dialogue: Dialogue, user: UserSimulator, policy: Policy, shaper: Any = None, *,
-                learn: bool = True, observe: Callable[[Any, Any, Any], None] | None = None) -> EpisodeResult:
+                learn: bool = True,
+                observe: Callable[[SystemTurn, SimReply, SystemTurn], None] | None = None) -> EpisodeResult:
     """Run one dialogue to its end; when ``learn``, feed every completed transition to ``policy.update``.
 
     Transition t is (state t, action t, reward, state t+1): −1 per system turn, +20 more on the terminal
