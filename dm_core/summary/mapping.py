@@ -17,7 +17,9 @@ the database (the actions themselves are in ``dm_core.summary.his_actions``).
 - offeralt: the same with a matching venue not offered yet; when every match was offered, the one offered
   last again (the NLG says it is the only one); ``inform(name=none, ...)`` only when nothing matches;
 - inform: ``inform(name=X, <requested slot>=<value>, ...)`` about the venue in focus (``none`` when the
-  venue lacks the attribute);
+  venue lacks the attribute); when that venue is the system's last offer and no longer meets h1 (the user moved
+  its goal away from it), the offer of one that does instead; a venue the user asked about by name is answered
+  about whatever the goal;
 - reqmore, bye, greet: ``reqmore()``, ``bye()``, ``hello()``.
 When a summary action does not apply (it was masked), the mapping falls back to the nearest act that does.
 """
@@ -32,7 +34,7 @@ from dm_core.domain import DONTCARE, Domain
 from dm_core.summary.belief_state import BeliefState, GoalHypothesis
 from dm_core.summary.goal import (
     applicable_slots, excluded_of, goal_of, matching_mask, pending_requests, select_slot, split_entropy, unconfirmed, unfilled_slots,
-    venue_in_focus,
+    venue_in_focus, venue_matches,
 )
 
 
@@ -153,9 +155,14 @@ def _offered_match(matches: list[int], belief: BeliefState, domain: Domain) -> i
     return None
 
 
+def _offered_last(belief: BeliefState) -> bool:
+    """The venue in focus is the one the system offered last, not one the user asked about by name."""
+    return bool(belief.offered_history) and belief.offered_history[-1] == belief.offered
+
+
 def _inform(h: GoalHypothesis | None, belief: BeliefState, domain: Domain) -> str:
     venue = venue_in_focus(belief, domain)
-    if venue is None:
+    if venue is None or (_offered_last(belief) and not venue_matches(venue, h, domain)):
         return _offer(h, belief, domain, alternative=False)
     slots = pending_requests(belief) or sorted(belief.requested or {})
     items = [Item("name", _safe(venue["name"]))]

@@ -212,3 +212,24 @@ def test_an_offer_says_what_the_venue_is_beyond_the_users_constraints(towninfo, 
     a = _act(master_act("offer", b, camrest))
     venue = camrest.db.by_name(a.value_of("name"))
     assert dict(a.pairs())["area"] == venue["area"] and dict(a.pairs())["pricerange"] == venue["pricerange"]
+
+
+def test_inform_about_a_venue_that_no_longer_meets_the_goal_offers_one_that_does(towninfo, driven):
+    """Issue 11: after the user moved its goal away from the venue in focus ("an expensive one, and the phone?"),
+    ``inform`` gave the phone of the venue just ruled out, and a user that takes what it is told was left with it.
+    Answering is for a venue that meets h1; otherwise inform offers one that does (or says none does)."""
+    b = driven(towninfo, SOUTH_CHINESE + [(OFFER, [("inform(pricerange=expensive)|request(phone)", 0.9)])])
+    h1 = b.hypotheses(1)[0]
+    assert h1.goal.get("pricerange") == "expensive" and "phone" in b.requested
+    said = dict(_act(master_act("inform", b, towninfo)).pairs())
+    assert said["name"] != "the little wok"
+    if said["name"] != "none":
+        venue = towninfo.db.by_name(said["name"])
+        assert (venue["food"], venue["area"], venue["pricerange"]) == ("chinese", "south", "expensive")
+    assert said["pricerange"] == "expensive"
+
+
+def test_inform_answers_about_the_venue_in_focus_while_it_meets_the_goal(towninfo, driven):
+    b = driven(towninfo, SOUTH_CHINESE + [(OFFER, [("request(phone)", 0.9)])])
+    venue = towninfo.db.by_name("the little wok")
+    assert master_act("inform", b, towninfo) == f"inform(name=the little wok,phone={venue['phone']})"
