@@ -29,7 +29,7 @@ import numpy as np
 from dm_core.acts import parse
 from dm_core.dialogue import Dialogue
 from dm_core.domain import VenueDB, load_domain
-from dm_core.experiments.episode import SUCCESS_REWARD, TURN_REWARD, run_episode
+from dm_core.experiments.episode import run_episode
 from dm_core.policy import Policy, load_policy
 from dm_core.simulation import UserSimulator
 from dm_core.simulation.goal import Goal, norm, venue_named
@@ -68,7 +68,7 @@ def run(domain, user: str, error_model: str, seeds: int, dialogues: int,
             res = run_episode(dlg, sim, policy, learn=False, observe=trace)
             if replies and res.ended_by in ("user", "limit"):
                 log.append({"sys": replies[-1]})
-            outcomes.append({"success": res.success, "turns": res.turns,
+            outcomes.append({"success": res.success, "turns": res.turns, "task_return": res.task_return,
                              "opening": log[0]["action"] if log else None})
             if not res.success:
                 failed.append({"seed": seed, "k": k, "goal0": sim.goal0, "goal": sim.goal.to_dict(),
@@ -124,8 +124,7 @@ def main() -> None:
     print(json.dumps({"domain": args.domain, "policy": args.policy, "user": args.user, "error_model": args.error_model,
                       "dialogues": total, "success": round(1 - len(failed) / total, 4),
                       "turns": round(float(np.mean([o["turns"] for o in outcomes])), 2),
-                      "task_return": round(float(np.mean([TURN_REWARD * o["turns"] + SUCCESS_REWARD * o["success"]
-                                                          for o in outcomes])), 2),
+                      "task_return": round(float(np.mean([o["task_return"] for o in outcomes])), 2),
                       "opening": dict(collections.Counter(o["opening"] for o in outcomes).most_common()),
                       "causes": dict(causes.most_common())}))
 
