@@ -96,7 +96,7 @@ def _h_status(h: GoalHypothesis | None, belief: BeliefState, domain: Domain, p_s
     if not belief.offered or belief.offered == "none":
         return "supported"
     venue = venue_in_focus(belief, domain)
-    if not venue_matches(venue, h, domain) or uact == "reqalts" or (uact == "negate" and _offer_was_last(belief)):
+    if not venue_matches(venue, h, domain) or uact == "reqalts" or (uact in ("negate", "deny") and _offer_was_last(belief)):
         return "rejected"
     if pending:
         return "accepted"

@@ -100,3 +100,22 @@ def test_offers_count_the_distinct_venues_offered(towninfo, driven):
     assert summarise(b, towninfo).offers == 2
     s = summarise(b, towninfo)
     assert SummaryState.from_dict(s.to_dict()) == s
+
+
+def test_a_deny_right_after_an_offer_rejects_it_even_when_the_belief_keeps_the_denied_value(towninfo, driven):
+    """Issue 11: with DSTC2-like confidences a misheard value can be held at 1.0, and a later "not expensive,
+    free" then leaves it on top. The offer that stated it was still "offered", so the expert asked for more and
+    gave the details of a venue the user had just turned down; a user that takes what it is told failed (a traced
+    `act-checker` dialogue, `dstc2` errors). A deny right after an offer is a rejection of it, as a negate is."""
+    offer = ("inform(type=restaurant,name=the maple bombay grill,area=north,food=indian,near=main square,"
+             "pricerange=expensive)")
+    b = driven(towninfo, [
+        ("hello()", [("inform(type=restaurant)", 0.73), ("inform(type=bar)", 0.08)]),
+        ("request(food)", [("inform(food=dontcare)", 0.95), ("inform(food=indian)", 0.02)]),
+        ("request(near)", [("inform(near=main square,pricerange=expensive)", 1.0)]),
+        ("request(area)", [("inform(area=dontcare)", 0.92)]),
+        (offer, [("deny(pricerange=expensive,pricerange=free)", 0.91), ("deny(area=south,pricerange=free)", 0.09)]),
+    ])
+    assert b.hypotheses(1)[0].goal["pricerange"] == "expensive"
+    s = summarise(b, towninfo)
+    assert (s.last_uact, s.h_status) == ("deny", "rejected")
