@@ -221,12 +221,10 @@ def test_inform_about_a_venue_that_no_longer_meets_the_goal_offers_one_that_does
     b = driven(towninfo, SOUTH_CHINESE + [(OFFER, [("inform(pricerange=expensive)|request(phone)", 0.9)])])
     h1 = b.hypotheses(1)[0]
     assert h1.goal.get("pricerange") == "expensive" and "phone" in b.requested
+    assert towninfo.db.count({"type": "restaurant", "food": "chinese", "area": "south", "pricerange": "expensive"}) == 0
     said = dict(_act(master_act("inform", b, towninfo)).pairs())
-    assert said["name"] != "the little wok"
-    if said["name"] != "none":
-        venue = towninfo.db.by_name(said["name"])
-        assert (venue["food"], venue["area"], venue["pricerange"]) == ("chinese", "south", "expensive")
-    assert said["pricerange"] == "expensive"
+    assert said["name"] == "none"
+    assert (said["food"], said["area"], said["pricerange"]) == ("chinese", "south", "expensive")
 
 
 def test_inform_answers_about_the_venue_in_focus_while_it_meets_the_goal(towninfo, driven):
