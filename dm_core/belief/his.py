@@ -145,7 +145,7 @@ class HISBelief:
         new_hist = tables[np.arange(n)[None, :, None], s_idx[None, None, :], self._hist[:, None, :]]
         uacts = np.array([user.text for user, _ in nbest], dtype=object)
         self._finish(np.repeat(self._part, n), new_hist.reshape(-1, len(slots)), joint.ravel(),
-                     np.tile(uacts, len(self._part)))
+                     np.tile(np.arange(n), len(self._part)), uacts)
         self._track_user(nbest, u_post)
         self.turn += 1
         self._fresh = False
@@ -166,22 +166,28 @@ class HISBelief:
 
     def _changed_goal(self, nbest: list[tuple[UserActInfo, float]], tau: float) -> np.ndarray:
         """Per partition and user act u, b_u(p) / b(p): with probability tau the user has redrawn each slot
-        u informs from its prior (the rest of the goal kept) before saying u."""
+        u informs from its prior (the rest of the goal kept) before saying u. Acts that inform the same slots
+        share one column."""
         pm = self.partition_masses()
         out = np.ones((len(self.parts), len(nbest)))
         slot_ops: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        done: dict[tuple[int, ...], int] = {}
         for j, (user, _) in enumerate(nbest):
-            slots = {self.space.slot_index[s] for s, _ in user.informs if s in self.space.slot_index}
+            slots = tuple(sorted({self.space.slot_index[s] for s, _ in user.informs if s in self.space.slot_index}))
             if not slots:
                 continue
-            b = pm.copy()
-            for s in sorted(slots):
+            if slots in done:
+                out[:, j] = out[:, done[slots]]
+                continue
+            done[slots] = j
+            b = pm
+            for s in slots:
                 if s not in slot_ops:
-                    slot_ops[s] = (self.parts.groups_without(s), self.parts.slot_prior(s))
-                group, prior = slot_ops[s]
+                    group, prior = self.parts.groups_without(s), self.parts.slot_prior(s)
+                    g_prior = np.bincount(group, weights=prior)[group]
+                    slot_ops[s] = (group, np.divide(prior, g_prior, out=np.zeros_like(prior), where=g_prior > 0))
+                group, share = slot_ops[s]
                 g_mass = np.bincount(group, weights=b)
-                g_prior = np.bincount(group, weights=prior)
-                share = np.divide(prior, g_prior[group], out=np.zeros_like(prior), where=g_prior[group] > 0)
                 b = (1.0 - tau) * b + tau * g_mass[group] * share
             out[:, j] = np.divide(b, pm, out=np.ones_like(b), where=pm > 0)
         return out
@@ -252,8 +258,8 @@ class HISBelief:
         self._masses = None
 
     def _split(self, slot: str, value: str) -> None:
-        self._changed()
         for parents, children, frac in self.parts.split(slot, value):
+            self._changed()
             child_of = np.full(len(self.parts), -1, dtype=np.int64)
             child_of[parents] = children
             share = np.zeros(len(self.parts))
@@ -278,8 +284,10 @@ class HISBelief:
                 self._split(slot, venue[slot])
                 self._split(slot, DONTCARE)
 
-    def _finish(self, part: np.ndarray, hist: np.ndarray, mass: np.ndarray, uact: np.ndarray) -> None:
-        """Merge, cap and recombine the hypotheses (part, hist, mass, uact) and keep them, best first."""
+    def _finish(self, part: np.ndarray, hist: np.ndarray, mass: np.ndarray, uact: np.ndarray,
+                labels: np.ndarray | None = None) -> None:
+        """Merge, cap and recombine the hypotheses (part, hist, mass, uact) and keep them, best first; with
+        ``labels``, uact holds indices into it (cheaper to move than the act strings)."""
         self._changed()
         pmass = np.bincount(part, weights=mass, minlength=len(self.parts))
         if self.parts.maybe_empty:
@@ -300,7 +308,9 @@ class HISBelief:
         g_part = part[first]
         by_part = np.lexsort((-g_mass, g_part))
         runs = _run_starts(g_part[by_part])
-        sizes = np.diff(runs, append=by_part.size)
+        sizes = np.empty_like(runs)
+        np.subtract(runs[1:], runs[:-1], out=sizes[:-1])
+        sizes[-1:] = by_part.size - runs[-1:]
         head = np.repeat(by_part[runs], sizes)
         rank = np.arange(by_part.size) - np.repeat(runs, sizes)
         over = rank >= self.config.max_histories
@@ -311,7 +321,7 @@ class HISBelief:
         self._part = g_part[kept]
         self._hist = hist[first[kept]]
         self._mass = g_mass[kept] / g_mass[kept].sum()
-        self._uact = uact[first[kept]]
+        self._uact = uact[first[kept]] if labels is None else labels[uact[first[kept]]]
 
     # --- queries ------------------------------------------------------------------------------------
 

@@ -111,6 +111,7 @@ class PartitionSet:
         self.parent = np.full(1, -1, dtype=np.int64) if parent is None else parent
         self.maybe_empty = False
         self._described: dict[int, tuple[dict[str, str], dict[str, frozenset[str]]]] = {}
+        self._settled: set[tuple[int, int]] = set()
 
     def __len__(self) -> int:
         return self.fixed.shape[0]
@@ -201,20 +202,23 @@ class PartitionSet:
         self.excl = np.concatenate([self.excl, child_excl])
         if np.any(frac >= 1.0 - 1e-12):
             self.maybe_empty = True
+            self._settled.clear()  # an empty partition allows no entity type, so every slot applies to it
         return rows, np.arange(start, start + rows.size), np.minimum(frac, 1.0)
 
     def split(self, slot: str, value: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """Split every partition where slot is open and v not excluded into slot=v and the rest.
 
         Partitions that still mix entity types some of which lack the slot are first split on those types
-        that have it. Returns the splits made, each (parents, children, fraction of the parent's mass that
+        that have it. A split leaves nothing to split on the same value until partitions are merged, dropped or
+        emptied, so a repeated one returns at once. Returns the splits made, each (parents, children, fraction of the parent's mass that
         goes to the child, which is the child's share of the parent's prior).
         """
         sp = self.space
         s = sp.slot_index.get(slot)
         v = sp.index(slot, value)
-        if s is None or v is None:
+        if s is None or v is None or (s, v) in self._settled:
             return []
+        self._settled.add((s, v))
         ops = []
         col = sp.offsets[s] + v
         targets = (self.fixed[:, s] == OPEN) & ~self.excl[:, col]
@@ -350,6 +354,7 @@ class PartitionSet:
         The sibling of a dropped leaf takes its parent's place in the tree: their union is the sibling.
         """
         self._described.clear()
+        self._settled.clear()
         for i in np.flatnonzero(~keep).tolist():
             n = self.node[i]
             siblings = np.flatnonzero(self.parent == self.parent[n])
@@ -383,6 +388,7 @@ class PartitionSet:
         mass = np.asarray(mass, dtype=float).copy()
         if len(self) > limit:
             self._described.clear()
+            self._settled.clear()
         while len(self) > limit:
             child, rest = self.sibling_pairs()
             if child.size == 0:

@@ -1,11 +1,13 @@
 """PartitionSet's vectorised paths against their element-by-element definitions, on beliefs of noisy dialogues."""
 
+import copy
 import json
 
 import numpy as np
 import pytest
 
 from dm_core.belief import grounding
+from dm_core.belief.partitions import PartitionSet, SlotSpace
 
 
 def reference_partitions_dict(parts):
@@ -65,3 +67,37 @@ def test_groups_without_groups_as_the_row_unique_does(name, request, noisy_dialo
             assert same_grouping(parts.groups_without(s), reference_groups(parts, s))
             checked += 1
     assert checked > 50
+
+
+@pytest.mark.parametrize("name", ["towninfo", "camrest"])
+def test_a_repeated_split_it_skips_is_one_a_fresh_copy_would_not_make(name, request, noisy_dialogues):
+    """``split`` returns at once for a value it split on since the last merge, drop or empty partition: on every
+    belief of noisy dialogues, for every value of every slot, it makes a split exactly when a copy of the
+    partitions that has not seen their history does."""
+    domain = request.getfixturevalue(name)
+    pairs = [(s, v) for s in domain.informable for v in list(domain.values(s)) + ["dontcare"]]
+    unsplit = 0
+    for dlg in noisy_dialogues(domain, n=4):
+        parts = dlg.belief.parts
+        keep = {id(parts.space): parts.space}
+        for slot, value in pairs:
+            seen = copy.deepcopy(parts, dict(keep))
+            fresh = PartitionSet(parts.space, parts.fixed.copy(), parts.excl.copy(), parts.node.copy(),
+                                 parts.parent.copy())
+            made = seen.split(slot, value)
+            assert [op[0].tolist() for op in made] == [op[0].tolist() for op in fresh.split(slot, value)]
+            unsplit += not made
+    assert unsplit > 50
+
+
+def test_a_split_on_a_slot_of_one_entity_type_is_made_again_once_a_partition_allows_no_type(towninfo):
+    """A partition whose every entity type has been excluded is empty, and every slot applies to it: a repeated
+    split on hotels' parking splits it, as on partitions that have never seen that split."""
+    parts = PartitionSet(SlotSpace.shared(towninfo))
+    assert parts.split("hasparking", "dontcare")
+    for t in [t for t in towninfo.values("type")] + ["dontcare"]:
+        parts.split("type", t)
+    fresh = PartitionSet(parts.space, parts.fixed.copy(), parts.excl.copy(), parts.node.copy(), parts.parent.copy())
+    expected = [op[0].tolist() for op in fresh.split("hasparking", "dontcare")]
+    assert expected
+    assert [op[0].tolist() for op in parts.split("hasparking", "dontcare")] == expected
