@@ -9,6 +9,7 @@ keeps its few best histories, and the least probable partitions are recombined i
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -135,7 +136,7 @@ class HISBelief:
         if tau > 0.0:
             joint *= self._changed_goal(nbest, tau)[self._part]
         total = float(joint.sum())
-        if not np.isfinite(total) or total <= 0.0:
+        if not math.isfinite(total) or total <= 0.0:
             raise ValueError("the user N-best gives no evidence (all scores zero)")
         joint /= total
         u_post = joint.sum(axis=0)
@@ -213,7 +214,7 @@ class HISBelief:
         merged: dict[str, tuple[UserActInfo, float]] = {}
         for text, score in user_nbest:
             score = float(score)
-            if not np.isfinite(score) or score < 0.0:
+            if not math.isfinite(score) or score < 0.0:
                 raise ValueError(f"bad confidence {score!r} for {text!r}")
             info = read_user_act(text)
             if score > 0.0:

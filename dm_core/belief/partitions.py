@@ -157,7 +157,7 @@ class PartitionSet:
         order = np.lexsort(words.T)
         ranked = words[order]
         new = np.ones(n, dtype=bool)
-        np.any(ranked[1:] != ranked[:-1], axis=1, out=new[1:])
+        new[1:] = (ranked[1:] != ranked[:-1]).any(axis=1)
         groups = np.empty(n, dtype=np.int64)
         groups[order] = np.cumsum(new) - 1
         return groups
