@@ -68,8 +68,9 @@ def _exclusions(h: GoalHypothesis | None, goal: dict[str, str], domain: Domain) 
             for v in sorted(excluded[s]) if v != DONTCARE]
 
 
-def _marginal(belief: BeliefState, slot: str, value: str) -> float:
-    return sum(p for g, _, p in belief.partitions() if g.get(slot) == value)
+def _marginal(partitions: list, slot: str, value: str) -> float:
+    """The mass of the partitions (``belief.partitions()``) that fix slot to value."""
+    return sum(p for g, _, p in partitions if g.get(slot) == value)
 
 
 def _request(h: GoalHypothesis | None, domain: Domain, belief: BeliefState | None = None) -> str:
@@ -104,7 +105,8 @@ def _confirm(h: GoalHypothesis | None, belief: BeliefState, domain: Domain) -> s
     if not slots:
         return _request(h, domain)
     order = {s: i for i, s in enumerate(domain.informable)}
-    slot = min(slots, key=lambda s: (_marginal(belief, s, h.goal[s]), order.get(s, len(order)), s))
+    parts = belief.partitions()
+    slot = min(slots, key=lambda s: (_marginal(parts, s, h.goal[s]), order.get(s, len(order)), s))
     return str(Act("confirm", (Item(slot, h.goal[slot]),)))
 
 
