@@ -30,6 +30,8 @@ _LEAD_SKIP = frozenset({"and", "so", "well", "then", "oh", "also", "but", "now"}
 _LEAD_CUES = frozenset({"ack", "right", "yes", "thankyou"})
 _DETERMINERS = frozenset({"any", "either", "anything"})
 _REPEAT_ALONE = frozenset({"what", "sorry", "eh", "huh"})
+# Words that may stand beside slot names in a bare question ("and the price range?", "its type of food")
+_BARE_QUESTION_WORDS = frozenset({"and", "the", "its", "their", "that", "this", "also", "please", "then", "so"})
 
 
 @dataclass(frozen=True)
@@ -192,6 +194,7 @@ class Parser:
                         slot = clause[slot_idx].of("slot")[0].slot
                         inform.append((slot, DONTCARE))
             clause_vals = [t for m, s in enumerate(clause) if m not in consumed for t in s.of("val", "cmp")]
+            asks = has_wh or _is_bare_question(clause, clause_vals, confirm_mode)
             for k, span in enumerate(clause):
                 if k in consumed:
                     continue
@@ -213,7 +216,7 @@ class Parser:
                 reqs = span.of("req")
                 if reqs:
                     request.extend(t.slot for t in reqs)
-                elif not vals and has_wh:
+                elif not vals and asks:
                     for t in span.of("slot"):
                         if not any(v.slot == t.slot for v in clause_vals):
                             request.append(t.slot)
@@ -275,6 +278,14 @@ class Parser:
             ordered = [a for kind in ACT_ORDER for a in these.get(kind, ())]
             out.append((act_strings.format(ordered) if ordered else NULL, share))
         return out
+
+
+def _is_bare_question(clause: list[Span], clause_vals: list[Tag], confirm_mode: bool) -> bool:
+    """A clause of slot names and requests alone ("price range", "and the area", "address phone number and area"):
+    how real callers ask for a venue's attributes (DSTC2's transcriptions), a question without a question word."""
+    return (not clause_vals and not confirm_mode and any(s.has("slot") for s in clause)
+            and all(s.has("slot") or s.has("req") or (s.kinds() <= {"det"} and set(s.words) <= _BARE_QUESTION_WORDS)
+                    or (s.tags and s.kinds() <= _LEAD_CUES) for s in clause))
 
 
 def _is_confirm_question(clause: list[Span]) -> bool:

@@ -223,3 +223,34 @@ def test_a_long_repeat_is_as_certain_as_saying_it_once(cam, base):
     long = cam.parse((base * 60)[:499])
     assert long[0][0] == once[0][0] == "inform(food=chinese,pricerange=cheap)"
     assert long[0][1] == pytest.approx(once[0][1])
+
+
+@pytest.mark.parametrize("text, acts", [
+    ("price range", "request(pricerange)"),
+    ("and the area", "request(area)"),
+    ("type of food", "request(food)"),
+    ("okay and the price range", "request(pricerange)"),
+    ("address phone number and area", "request(addr)|request(area)|request(phone)"),
+])
+def test_a_bare_slot_name_asks_for_it(cam, text, acts):
+    """Real callers ask for a venue's attributes by naming them, without a question word (DSTC2's transcriptions)."""
+    assert top(cam, text, context="inform(name=prezzo,food=italian)") == acts
+
+
+def test_a_slot_name_beside_a_value_a_dontcare_or_other_words_asks_nothing(cam, p):
+    assert top(cam, "cheap price range") == "inform(pricerange=cheap)"
+    assert top(cam, "the area doesn't matter") == "inform(area=dontcare)"
+    assert top(p, "my cat is called fluffy") == "null()"
+
+
+@pytest.mark.parametrize("text, acts", [
+    ("a moderate priced restaurant", "inform(pricerange=moderate)"),
+    ("medium", "inform(pricerange=moderate)"),
+    ("english food", "inform(food=english)"),
+    ("british food", "inform(food=british)"),
+    ("belgium food", "inform(food=belgian)"),
+    ("american", "inform(food=north american)"),
+    ("food from south africa", "inform(food=south african)"),
+])
+def test_camrestaurants_paraphrases_of_real_callers(cam, text, acts):
+    assert top(cam, text) == acts
