@@ -239,11 +239,11 @@ class Parser:
             inform.append((yesno, "yes" if "yes" in flags else "no"))
             flags -= {"yes", "no"}
         content = inform or deny or confirm or request or "reqalts" in flags
-        if asked and not content and not flags & {"yes", "no"}:
+        if asked and not flags & {"yes", "no"}:
             slot = asked[0]
-            if unbound_dontcare:
-                inform.append((slot, DONTCARE))
-            elif numbers and slot in self.lex.numeric_slots and numbers[0] in self.domain.values(slot):
+            if unbound_dontcare and all(s != slot for s, _ in inform + deny):
+                inform.append((slot, DONTCARE))  # "don't care, expensive" after "what part of town?"
+            elif not content and numbers and slot in self.lex.numeric_slots and numbers[0] in self.domain.values(slot):
                 inform.append((slot, numbers[0]))
         for kind in ("hello", "reqmore", "repeat", "thankyou", "bye"):
             if kind in flags:

@@ -254,3 +254,11 @@ def test_a_slot_name_beside_a_value_a_dontcare_or_other_words_asks_nothing(cam, 
 ])
 def test_camrestaurants_paraphrases_of_real_callers(cam, text, acts):
     assert top(cam, text) == acts
+
+
+def test_a_dontcare_beside_another_value_answers_the_slot_asked(cam):
+    assert top(cam, "don't care, expensive", context="request(area)") == "inform(area=dontcare,pricerange=expensive)"
+    assert top(cam, "doesn't matter as long as it is moderately priced", context="request(food)") == \
+        "inform(food=dontcare,pricerange=moderate)"
+    assert top(cam, "i don't care about the price", context="request(area)") == "inform(pricerange=dontcare)"
+    assert top(cam, "any part", context="request(area)") == "inform(area=dontcare)"
