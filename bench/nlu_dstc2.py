@@ -1,14 +1,17 @@
-"""NLU on real users' words: the CamRestaurants parser on DSTC2's human transcriptions against the calls' labelled acts.
+"""NLU on real users' words: the CamRestaurants parser on DSTC2's calls against the calls' labelled acts.
 
-Each user turn of the calls in DSTC2's format (``dm_core.tracking.dstc2``) is parsed from its transcription, with
-the system act it answered as context, and its top parse scored against the turn's ``semantics`` label (our act
+Each user turn of the calls in DSTC2's format (``dm_core.tracking.dstc2``) is parsed from its human transcription
+(``--source transcription``, the default) or from the live ASR N-best (``asr``), with the system act it answered as
+context, the way ``socialdm track`` reads it (``dm_core.tracking.tracker.user_nbest``); ``slu`` takes the calls' own
+SLU N-best instead of our parser, the challenge system's figure on the same speech. The most probable act is scored against the turn's ``semantics`` label (our act
 strings; ``this=dontcare`` given to the slot just asked) as ``bench/nlu_eval.py`` scores the written sets: top-1
 exact match and item micro P/R/F1, and the same per act type. Our ``negate(s=v)`` is by definition a negate and an
 inform of v (``dm_core.belief.acts_info``), which is how DSTC2 labels "no, v", so both sides are read that way. ``--half`` takes every other call (``even``: the
 calls looked at while developing; ``odd``: the ones kept out of sight), ``--errors N`` prints the N most frequent
 (wanted, got) pairs of act types and an example of each.
 
-    .venv/bin/python bench/nlu_dstc2.py [--data ../shared/data/dstc2] [--half even|odd|all] [--errors N]
+    .venv/bin/python bench/nlu_dstc2.py [--data ../shared/data/dstc2] [--source transcription|asr|slu]
+        [--half even|odd|all] [--errors N]
 """
 
 from __future__ import annotations
@@ -24,8 +27,9 @@ sys.path.insert(0, str(ROOT))
 from dm_core import acts  # noqa: E402
 from dm_core.domain import load_domain  # noqa: E402
 from dm_core.nlu import Parser  # noqa: E402
-from dm_core.nlu.evaluate import evaluate, items  # noqa: E402
+from dm_core.nlu.evaluate import items, score  # noqa: E402
 from dm_core.tracking.dstc2 import read_calls  # noqa: E402
+from dm_core.tracking.tracker import SOURCES, user_nbest  # noqa: E402
 
 
 def split_negate(act_string: str) -> str:
@@ -39,22 +43,12 @@ def split_negate(act_string: str) -> str:
     return acts.format(out)
 
 
-class _Reading:
-    """The parser with its top parse's negates split (``split_negate``), as ``evaluate`` calls it."""
-
-    def __init__(self, parser: Parser) -> None:
-        self.parser = parser
-
-    def parse(self, text: str, context: str | None = None) -> list[tuple[str, float]]:
-        return [(split_negate(a), p) for a, p in self.parser.parse(text, context=context)]
-
-
 def records(data: Path, half: str) -> list[dict]:
     """One labelled record per user turn of the chosen calls (turns with no transcription left out)."""
     calls = read_calls(data)
     if half != "all":
         calls = calls[0 if half == "even" else 1::2]
-    return [{"text": t.transcription, "acts": split_negate(t.user_label), "context": t.system_act}
+    return [{"text": t.transcription, "acts": split_negate(t.user_label), "context": t.system_act, "turn": t}
             for c in calls for t in c.turns if t.transcription.strip()]
 
 
@@ -65,18 +59,20 @@ def _types(act_string: str) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data" / "dstc2")
+    ap.add_argument("--source", choices=SOURCES, default="transcription")
     ap.add_argument("--half", choices=["even", "odd", "all"], default="all")
     ap.add_argument("--errors", type=int, default=0, metavar="N")
     args = ap.parse_args(argv)
     recs = records(args.data, args.half)
-    parser = _Reading(Parser(load_domain("camrestaurants")))
-    rep = evaluate(parser, recs)
-    print(f"DSTC2 transcriptions, calls={args.half} turns={rep.n} exact_match={rep.exact_match:.3f} "
+    parser = Parser(load_domain("camrestaurants"))
+    parsed = [split_negate(max(user_nbest(r["turn"], args.source, parser), key=lambda h: h[1])[0]) for r in recs]
+    rep = score(recs, parsed)
+    print(f"DSTC2 {args.source}, calls={args.half} turns={rep.n} exact_match={rep.exact_match:.3f} "
           f"precision={rep.precision:.3f} recall={rep.recall:.3f} f1={rep.f1:.3f}")
     tp: Counter = Counter()
     want_n: Counter = Counter()
     have_n: Counter = Counter()
-    for rec, got in zip(recs, (parser.parse(r["text"], context=r["context"])[0][0] for r in recs)):
+    for rec, got in zip(recs, parsed):
         want, have = items(rec["acts"]), items(got)
         for key, n in (want & have).items():
             tp[key[0]] += n

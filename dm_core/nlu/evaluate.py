@@ -62,9 +62,13 @@ def load_labelled(path: str | Path) -> list[dict]:
 
 def evaluate(parser: Parser, records: list[dict]) -> Report:
     """Score the parser's top hypothesis on each record."""
+    return score(records, [parser.parse(rec["text"], context=rec.get("context"))[0][0] for rec in records])
+
+
+def score(records: list[dict], parsed: list[str]) -> Report:
+    """Score one act string per record (``parsed[i]`` for ``records[i]``) against the record's ``acts``."""
     rep = Report()
-    for rec in records:
-        got = parser.parse(rec["text"], context=rec.get("context"))[0][0]
+    for rec, got in zip(records, parsed, strict=True):
         want, have = items(rec["acts"]), items(got)
         rep.n += 1
         tp = sum((want & have).values())
