@@ -3,12 +3,13 @@
 Each user turn of the calls in DSTC2's format (``dm_core.tracking.dstc2``) is parsed from its human transcription
 (``--source transcription``, the default) or from the live ASR N-best (``asr``), with the system act it answered as
 context, the way ``socialdm track`` reads it (``dm_core.tracking.tracker.user_nbest``); ``slu`` takes the calls' own
-SLU N-best instead of our parser, the challenge system's figure on the same speech. The most probable act is scored against the turn's ``semantics`` label (our act
-strings; ``this=dontcare`` given to the slot just asked) as ``bench/nlu_eval.py`` scores the written sets: top-1
-exact match and item micro P/R/F1, and the same per act type. Our ``negate(s=v)`` is by definition a negate and an
-inform of v (``dm_core.belief.acts_info``), which is how DSTC2 labels "no, v", so both sides are read that way. ``--half`` takes every other call (``even``: the
-calls looked at while developing; ``odd``: the ones kept out of sight), ``--errors N`` prints the N most frequent
-(wanted, got) pairs of act types and an example of each.
+SLU N-best instead of our parser, the challenge system's figure on the same speech. The most probable act is scored
+against the turn's ``semantics`` label (our act strings; ``this=dontcare`` given to the slot just asked) as
+``bench/nlu_eval.py`` scores the written sets: top-1 exact match and item micro P/R/F1, and the same per act type.
+Our ``negate(s=v)`` is by definition a negate and an inform of v (``dm_core.belief.acts_info``), which is how DSTC2
+labels "no, v", so both sides are read that way. ``--half`` takes every other call (``even``: the calls looked at
+while developing; ``odd``: the ones kept out of sight), ``--errors N`` prints the N most frequent (wanted, got)
+pairs of act types and an example of each.
 
     .venv/bin/python bench/nlu_dstc2.py [--data ../shared/data/dstc2] [--source transcription|asr|slu]
         [--half even|odd|all] [--errors N]
@@ -33,7 +34,7 @@ from dm_core.tracking.tracker import SOURCES, user_nbest  # noqa: E402
 
 
 def split_negate(act_string: str) -> str:
-    """``negate(s=v)`` as ``negate()|inform(s=v)``, the form DSTC2's labels give "no, v" (the same act to the belief)."""
+    """``negate(s=v)`` as ``negate()|inform(s=v)``: the form DSTC2's labels give "no, v", the same act to the belief."""
     out: list[acts.Act] = []
     for a in acts.parse(act_string):
         if a.type == "negate" and a.items:

@@ -210,8 +210,8 @@ class PartitionSet:
 
         Partitions that still mix entity types some of which lack the slot are first split on those types
         that have it. A split leaves nothing to split on the same value until partitions are merged, dropped or
-        emptied, so a repeated one returns at once. Returns the splits made, each (parents, children, fraction of the parent's mass that
-        goes to the child, which is the child's share of the parent's prior).
+        emptied, so a repeated one returns at once. Returns the splits made, each (parents, children, fraction
+        of the parent's mass that goes to the child, which is the child's share of the parent's prior).
         """
         sp = self.space
         s = sp.slot_index.get(slot)
