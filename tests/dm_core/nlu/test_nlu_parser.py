@@ -262,3 +262,11 @@ def test_a_dontcare_beside_another_value_answers_the_slot_asked(cam):
         "inform(food=dontcare,pricerange=moderate)"
     assert top(cam, "i don't care about the price", context="request(area)") == "inform(pricerange=dontcare)"
     assert top(cam, "any part", context="request(area)") == "inform(area=dontcare)"
+
+
+def test_a_one_word_venue_name_is_a_name_unless_a_common_word_could_be_it(cam):
+    """"is prezzo cheap" asks about Prezzo; it was read as the user wanting a cheap venue. "ask" (a CamRestaurants
+    venue too) stays a word."""
+    assert top(cam, "is prezzo cheap") == "confirm(name=prezzo,pricerange=cheap)"
+    assert top(cam, "is nandos in the centre") == "confirm(name=nandos,area=centre)"
+    assert top(cam, "does ask serve italian food") == "inform(food=italian)"
