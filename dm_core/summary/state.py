@@ -88,6 +88,15 @@ def _offer_was_last(belief: BeliefState) -> bool:
         return False
 
 
+def _asked_about_focus(h: GoalHypothesis | None, belief: BeliefState) -> bool:
+    """Whether h's last user act asked about the venue in focus by name ("is prezzo cheap?"): a question about it."""
+    try:
+        parsed = acts.parse(h.last_user_act or "") if h is not None else ()
+    except acts.ActParseError:
+        return False
+    return any(a.type == "confirm" and a.value_of("name") == acts.make_value_safe(belief.offered or "") for a in parsed)
+
+
 def _h_status(h: GoalHypothesis | None, belief: BeliefState, domain: Domain, p_status: str, uact: str, pending: bool) -> str:
     if p_status == "initial":
         return "initial"
@@ -96,7 +105,8 @@ def _h_status(h: GoalHypothesis | None, belief: BeliefState, domain: Domain, p_s
     if not belief.offered or belief.offered == "none":
         return "supported"
     venue = venue_in_focus(belief, domain)
-    if not venue_matches(venue, h, domain) or uact == "reqalts" or (uact in ("negate", "deny") and _offer_was_last(belief)):
+    if (not venue_matches(venue, h, domain) and not _asked_about_focus(h, belief)) or uact == "reqalts" or (
+            uact in ("negate", "deny") and _offer_was_last(belief)):
         return "rejected"
     if pending:
         return "accepted"
