@@ -110,7 +110,7 @@ class HISBelief:
         self._sys = info
         self._fresh = True
         if len(self.parts) > _HARD_CAP * self.config.max_partitions:
-            self._finish(self._part, self._hist, self._mass, self._uact)
+            self._finish(self._part, self._hist, self._mass, np.arange(len(self._uact)), self._uact)
 
     def update(self, system_act: str | None, user_nbest: Sequence[tuple[str, float]]) -> None:
         """One turn: the system act the user answered (None: the last observed one), then the user N-best."""
@@ -286,9 +286,9 @@ class HISBelief:
                 self._split(slot, DONTCARE)
 
     def _finish(self, part: np.ndarray, hist: np.ndarray, mass: np.ndarray, uact: np.ndarray,
-                labels: np.ndarray | None = None) -> None:
-        """Merge, cap and recombine the hypotheses (part, hist, mass, uact) and keep them, best first; with
-        ``labels``, uact holds indices into it (cheaper to move than the act strings)."""
+                labels: np.ndarray) -> None:
+        """Merge, cap and recombine the hypotheses (part, hist, mass, uact) and keep them, best first; uact holds
+        indices into ``labels``, the act strings (cheaper to move than the strings)."""
         self._changed()
         pmass = np.bincount(part, weights=mass, minlength=len(self.parts))
         if self.parts.maybe_empty:
@@ -322,7 +322,7 @@ class HISBelief:
         self._part = g_part[kept]
         self._hist = hist[first[kept]]
         self._mass = g_mass[kept] / g_mass[kept].sum()
-        self._uact = uact[first[kept]] if labels is None else labels[uact[first[kept]]]
+        self._uact = labels[uact[first[kept]]]
 
     # --- queries ------------------------------------------------------------------------------------
 

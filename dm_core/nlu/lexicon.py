@@ -98,11 +98,10 @@ class Lexicon:
         self.max_len = max(self.max_len, len(key))
 
 
-def _distinct_word(name: tuple[str, ...], lex: Lexicon) -> bool:
-    """A one-word venue name that no common word could be ("prezzo", "nandos"): four letters or more, and neither a
-    phrase of the lexicon nor a word kept from fuzzy matching (so "ask" is no name)."""
-    return (len(name) == 1 and len(name[0]) >= 4 and name[0].isalpha() and name not in lex.phrases
-            and name[0] not in FUZZY_STOP)
+def _distinct_word(word: str) -> bool:
+    """Whether a one-word venue name is no common word ("prezzo", "nandos"): four letters or more, and not a word
+    kept from fuzzy matching (so "ask" is no name)."""
+    return len(word) >= 4 and word.isalpha() and word not in FUZZY_STOP
 
 
 def _slot_words(domain: Domain, slot: str) -> list[str]:
@@ -162,7 +161,7 @@ def build_lexicon(domain: Domain) -> Lexicon:
     for venue in domain.db.venues:
         full = str(venue.get("name", ""))
         name = tokens(full)
-        if len(name) >= 2 and name not in lex.phrases or _distinct_word(name, lex):
+        if name not in lex.phrases and (len(name) >= 2 or len(name) == 1 and _distinct_word(name[0])):
             lex.add(name, Tag("name", value=full))
             lex.add(name[:-1] + (name[-1] + "s",), Tag("name", value=full))
             if name[0] == "the" and len(name) >= 3:
