@@ -31,6 +31,14 @@ def _hypothesis_dict(h: Any) -> dict[str, Any]:
             "last_user_act": h.last_user_act, "grounding": dict(h.grounding)}
 
 
+def _named_venues(nbest: Sequence[tuple[str, float]]) -> tuple[str, ...]:
+    """The venues named in the user's most likely act (a question about one is answered, not offered)."""
+    if not nbest:
+        return ()
+    top = max(nbest, key=lambda h: h[1])[0]
+    return tuple(dict.fromkeys(n for a in acts.parse(top) if (n := a.value_of("name")) not in (None, "none")))
+
+
 @dataclass
 class SystemTurn:
     """What the system did in one turn, and the state it decided in."""
@@ -142,7 +150,8 @@ class Dialogue:
         self.ended = False
         self.ended_by: str | None = None
         self._pending: dict[str, Any] | None = None
-        self._nlg_offered = _accepts_context(getattr(nlg, "render", None), "offered")
+        render = getattr(nlg, "render", None)
+        self._nlg_context = tuple(k for k in ("offered", "named") if _accepts_context(render, k))
 
     @property
     def parser(self) -> Any:
@@ -257,8 +266,12 @@ class Dialogue:
                nbest: list[tuple[str, float]], ended_by: str | None, ctx: ActionContext) -> SystemTurn:
         # the user's goodbye closes the dialogue whatever the set's own bye rule reads in the belief
         act = CLOSE if ended_by == "user" else self.actions.realise(decision.action, ctx)
-        offered = {"offered": tuple(self.belief.offered_history)} if self._nlg_offered else {}
-        text = self.nlg.render(act, **offered)
+        context: dict[str, tuple[str, ...]] = {}
+        if "offered" in self._nlg_context:
+            context["offered"] = tuple(self.belief.offered_history)
+        if "named" in self._nlg_context:
+            context["named"] = _named_venues(nbest)
+        text = self.nlg.render(act, **context)
         self.repeats = self.repeats + 1 if self.last_turn is not None and act == self.last_turn.act else 0
         self.belief.observe_system_act(act)
         self.turn_index += 1

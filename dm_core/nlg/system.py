@@ -56,14 +56,18 @@ class NLG(Renderer):
     """Renders canonical system act strings as natural, varied English (first variant when rng is None)."""
 
     _offered: tuple[str, ...] = ()
+    _named: tuple[str, ...] = ()
 
-    def render(self, act: str, offered: Sequence[str] = ()) -> str:
+    def render(self, act: str, offered: Sequence[str] = (), named: Sequence[str] = ()) -> str:
         """Words for a system turn (one or more acts joined by ``|``).
 
         ``offered``: the venues offered earlier in the dialogue; a no-match inform whose constraints one of
         them meets means "no other" (after a request for alternatives), and says so instead of "none".
+        ``named``: the venues the user's turn just named; an inform about one of them, or about a venue offered
+        earlier, answers rather than offers ("Prezzo? It is ...", not "How about Prezzo?").
         """
         self._offered = tuple(offered)
+        self._named = tuple(named)
         parts = [self._act(a) for a in acts.parse(act)]
         return finish(" ".join(p for p in parts if p))
 
@@ -173,7 +177,10 @@ class NLG(Renderer):
             if only is not None:
                 return only
         if constraints or not (attributes or unknown):
-            sentences.append(self._describe(subject, constraints, venue, offer=not attributes and not unknown))
+            key = "describe"
+            if not attributes and not unknown:
+                key = "restate" if name in self._offered or name in self._named else "offer"
+            sentences.append(self._describe(subject, constraints, venue, key))
         if attributes:
             sentences.append(self._answer(subject, attributes, named=subject is not None and not sentences))
         if unknown:
@@ -181,8 +188,9 @@ class NLG(Renderer):
         return " ".join(sentences)
 
     def _describe(self, subject: str | None, constraints: Pairs, venue: Mapping[str, str] | None,
-                  offer: bool) -> str:
-        """'X is a cheap Chinese restaurant ...'; a 'dontcare' reads as the venue's own value."""
+                  key: str) -> str:
+        """'X is a cheap Chinese restaurant ...' with the templates of ``key`` (``offer``, ``restate`` or
+        ``describe``); a 'dontcare' reads as the venue's own value."""
         filled = []
         for s, v in constraints:
             if v == DONTCARE:
@@ -197,7 +205,7 @@ class NLG(Renderer):
         np_ = self.phrases.noun_phrase(filled, entity)
         if subject is None:
             return self.say("describe_it", np=np_)
-        return self.say("offer" if offer else "describe", name=subject, np=np_)
+        return self.say(key, name=subject, np=np_)
 
     def _answer(self, subject: str | None, attributes: Pairs, named: bool) -> str:
         """Requested attributes as one sentence: 'The phone number of X is ..., and its address is ...'."""

@@ -314,3 +314,25 @@ def test_the_cached_signature_check_answers_as_inspect_does():
     for fn, name in cases:
         assert _accepts_context(fn, name) == _signature_has(fn, name)
         assert _accepts_context(fn, name) == _signature_has(fn, name)  # the second answer comes from the cache
+
+
+def test_a_question_about_the_offered_venue_is_answered_not_offered_again(camrest):
+    dlg = Dialogue(camrest, ExpertPolicy(), rng=np.random.default_rng(0), explore=False)
+    dlg.start()
+    offer = dlg.step(text="I want a cheap italian restaurant in the centre")
+    assert acts.parse(offer.act)[0].value_of("name") == "pizza hut city centre"
+    for question in ("what food does it serve?", "is pizza hut city centre cheap?"):
+        turn = dlg.step(text=question)
+        assert acts.parse(turn.act)[0].value_of("name") == "pizza hut city centre", turn.act
+        assert "Pizza Hut City Centre" in turn.text
+        assert not any(w in turn.text.lower() for w in ("how about", "i can recommend", "would suit you")), turn.text
+
+
+def test_a_question_about_a_venue_never_offered_is_answered(camrest):
+    dlg = Dialogue(camrest, ExpertPolicy(), rng=np.random.default_rng(1), explore=False)
+    dlg.start()
+    dlg.step(text="I want an italian restaurant")
+    turn = dlg.step(text="is prezzo cheap?")
+    assert turn.act == "inform(name=prezzo,pricerange=moderate)"
+    assert "Prezzo" in turn.text and not turn.text.startswith(("How about", "I can recommend")), turn.text
+    assert "would suit you" not in turn.text

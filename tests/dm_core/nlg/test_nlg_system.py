@@ -195,3 +195,32 @@ def test_the_only_match_offered_again_is_said_to_be_the_only_one(towninfo):
         assert_clean(text, act)
     assert "only" not in NLG(towninfo).render(act).lower()
     assert "only" not in NLG(towninfo).render(act, offered=["the gardenia"]).lower()
+
+
+OFFER_WORDS = ("how about", "i can recommend", "would suit you")
+
+
+@pytest.mark.parametrize("context", ["offered", "named"])
+def test_an_inform_about_a_venue_already_in_the_dialogue_answers_rather_than_offers(camrest, context):
+    """"What food does it serve?" after an offer, or "is Pizza Hut City Centre cheap?", gets what the venue is,
+    not "How about Pizza Hut City Centre?"; a venue new to the dialogue is still offered."""
+    act = "inform(name=pizza hut city centre,pricerange=cheap)"
+    offered_words = set()
+    for rng in _seeds():
+        text = NLG(camrest, rng).render(act, **{context: ["pizza hut city centre"]})
+        assert "Pizza Hut City Centre" in text and "cheap" in text, text
+        assert not any(w in text.lower() for w in OFFER_WORDS), text
+        assert_clean(text, act)
+        offered_words.update(w for w in OFFER_WORDS if w in NLG(camrest, rng).render(act, **{context: ["prezzo"]}).lower())
+    assert offered_words
+
+
+def test_answering_about_a_venue_draws_from_the_rng_as_an_offer_does(camrest):
+    """The dialogue's rng also drives exploration: wording an answer rather than an offer must not move the
+    stream, or every seeded study would change with a template."""
+    act = "inform(name=pizza hut city centre,food=italian,pricerange=cheap)"
+    for seed in range(20):
+        fresh, known = np.random.default_rng(seed), np.random.default_rng(seed)
+        NLG(camrest, fresh).render(act)
+        NLG(camrest, known).render(act, offered=["pizza hut city centre"])
+        assert fresh.integers(1 << 30) == known.integers(1 << 30)
