@@ -12,7 +12,7 @@ from __future__ import annotations
 import functools
 import re
 from dataclasses import dataclass
-from typing import Iterable
+from typing import Collection, Iterable
 
 USER_ACT_TYPES = (
     "hello", "inform", "request", "confirm", "affirm", "negate", "deny",
@@ -210,3 +210,19 @@ def make_value_safe(value: str) -> str:
 
 def types_of(text: str) -> tuple[str, ...]:
     return tuple(a.type for a in parse(text))
+
+
+def is_answer(parsed: Iterable[Act], informable: Collection[str]) -> bool:
+    """Whether a system turn only answers questions about a venue: an inform that names one and states values of
+    slots that are no constraints (its phone, its address). A bare affirm or negate after it says nothing about
+    the goal: DSTC2's callers never negate one (0 of 2,422 answers, against 18 of about 3,700 offers)."""
+    told = [s for a in parsed if a.type == "inform" and a.value_of("name") not in (None, "none")
+            for s in a.slots() if s != "name"]
+    return bool(told) and not any(s in informable for s in told)
+
+
+def asked_venue(parsed: Iterable[Act]) -> str | None:
+    """The venue a user's ``confirm(name=X, ...)`` asks about ("is X Indian?": a question, not a wish); the last
+    one if several do, None if none does."""
+    names = [a.value_of("name") for a in parsed if a.type == "confirm" and a.value_of("name")]
+    return names[-1] if names else None

@@ -92,10 +92,8 @@ def read_user_act(text: str) -> UserActInfo:
     """
     parsed = acts.parse(text)
     informs, denies, names, denied_names, requests = [], [], [], [], []
-    asked_venue = None
     for a in parsed:
-        if a.type == "confirm" and a.value_of("name"):
-            asked_venue = a.value_of("name")
+        if acts.asked_venue((a,)) is not None:
             requests += [s for s, _ in a.pairs() if s != "name"]
             continue
         seen: set[str] = set()
@@ -115,4 +113,4 @@ def read_user_act(text: str) -> UserActInfo:
     types = tuple(a.type for a in parsed)
     return UserActInfo(acts.format(parsed), types, tuple(dict.fromkeys(informs)), tuple(dict.fromkeys(denies)),
                        tuple(names), tuple(denied_names), "affirm" in types, "negate" in types,
-                       tuple(dict.fromkeys(requests)), asked_venue)
+                       tuple(dict.fromkeys(requests)), acts.asked_venue(parsed))

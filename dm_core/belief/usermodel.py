@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dm_core import acts
 from dm_core.acts import USER_ACT_TYPES
 from dm_core.belief.acts_info import SystemActInfo, UserActInfo
 from dm_core.belief.partitions import PartitionSet
@@ -105,7 +106,10 @@ def consistency(user: UserActInfo, system: SystemActInfo, parts: PartitionSet, d
     if user.affirm or user.negate:
         agree = None
         if system.offer is not None:
-            agree = matches(system.offer)
+            if ("answer",) not in cache:
+                cache[("answer",)] = acts.is_answer(acts.parse(system.text), domain.informable)
+            if not cache[("answer",)]:
+                agree = matches(system.offer)
         elif system.checked:
             agree = np.ones(len(parts), dtype=bool)
             for slot, value in system.checked:

@@ -60,12 +60,16 @@ class SummaryState:
                    repeats=int(d.get("repeats", 0)), slots=tuple(float(x) for x in d.get("slots", ())))
 
 
-def uact_type(user_act: str | None) -> str:
-    """The summary act type of a user act string: its most informative act, in the fixed vocabulary."""
+def uact_type(user_act: str | None, after_answer: bool = False) -> str:
+    """The summary act type of a user act string: its most informative act, in the fixed vocabulary.
+
+    ``after_answer``: the last system act only answered questions about a venue (``acts.is_answer``); a bare
+    negate there negates nothing, so it does not count (a turn of nothing else is ``null``)."""
     if not user_act:
         return "none"
     try:
-        types = {_UACT_ALIASES.get(a.type, a.type) for a in acts.parse(user_act)}
+        types = {_UACT_ALIASES.get(a.type, a.type) for a in acts.parse(user_act)
+                 if not (after_answer and a.type == "negate" and not a.items)}
     except acts.ActParseError:
         return "null"
     for t in _UACT_PRIORITY:
@@ -81,11 +85,16 @@ def _p_status(h: GoalHypothesis | None, domain: Domain) -> str:
     return "none" if n == 0 else "unique" if n == 1 else "group"
 
 
-def _offer_was_last(belief: BeliefState) -> bool:
+def _last_inform(belief: BeliefState, domain: Domain) -> str | None:
+    """What the last system act did with a venue: ``offer`` it (a negate then turns it down), ``answer`` questions
+    about it (``acts.is_answer``: a bare negate then says nothing), or neither (None)."""
     try:
-        return any(a.type == "inform" and a.value_of("name") for a in acts.parse(belief.last_system_act or ""))
+        parsed = acts.parse(belief.last_system_act or "")
     except acts.ActParseError:
-        return False
+        return None
+    if not any(a.type == "inform" and a.value_of("name") for a in parsed):
+        return None
+    return "answer" if acts.is_answer(parsed, domain.informable) else "offer"
 
 
 def _asked_about_focus(h: GoalHypothesis | None, belief: BeliefState) -> bool:
@@ -94,10 +103,12 @@ def _asked_about_focus(h: GoalHypothesis | None, belief: BeliefState) -> bool:
         parsed = acts.parse(h.last_user_act or "") if h is not None else ()
     except acts.ActParseError:
         return False
-    return any(a.type == "confirm" and a.value_of("name") == acts.make_value_safe(belief.offered or "") for a in parsed)
+    asked = acts.asked_venue(parsed)
+    return asked is not None and asked == acts.make_value_safe(belief.offered or "")
 
 
-def _h_status(h: GoalHypothesis | None, belief: BeliefState, domain: Domain, p_status: str, uact: str, pending: bool) -> str:
+def _h_status(h: GoalHypothesis | None, belief: BeliefState, domain: Domain, p_status: str, uact: str, pending: bool,
+              last_inform: str | None) -> str:
     if p_status == "initial":
         return "initial"
     if p_status == "none":
@@ -106,7 +117,7 @@ def _h_status(h: GoalHypothesis | None, belief: BeliefState, domain: Domain, p_s
         return "supported"
     venue = venue_in_focus(belief, domain)
     if (not venue_matches(venue, h, domain) and not _asked_about_focus(h, belief)) or uact == "reqalts" or (
-            uact in ("negate", "deny") and _offer_was_last(belief)):
+            uact in ("negate", "deny") and last_inform == "offer"):
         return "rejected"
     if pending:
         return "accepted"
@@ -118,14 +129,15 @@ def _h_status(h: GoalHypothesis | None, belief: BeliefState, domain: Domain, p_s
 def summarise(belief: BeliefState, domain: Domain, slots: Sequence[str] = ()) -> SummaryState:
     """Map a belief to its summary state (deterministic); ``slots``: the slots whose two top masses it holds."""
     h1, h2 = top_two(belief)
-    uact = uact_type(h1.last_user_act if h1 is not None and belief.turn > 0 else "")
+    last_inform = _last_inform(belief, domain)
+    uact = uact_type(h1.last_user_act if h1 is not None and belief.turn > 0 else "", last_inform == "answer")
     pending = bool(pending_requests(belief))
     p_status = _p_status(h1, domain)
     return SummaryState(
         top=float(h1.prob) if h1 is not None else 1.0,
         second=float(h2.prob) if h2 is not None else 0.0,
         last_uact=uact, p_status=p_status,
-        h_status=_h_status(h1, belief, domain, p_status, uact, pending),
+        h_status=_h_status(h1, belief, domain, p_status, uact, pending, last_inform),
         requests_pending=pending, turn=int(belief.turn), offers=len(set(belief.offered_history)),
         slots=_slot_tops(belief, slots) if slots else (),
     )
