@@ -83,14 +83,18 @@ class UserActInfo:
 
 
 @functools.lru_cache(maxsize=4096)
-def read_user_act(text: str) -> UserActInfo:
+def read_user_act(text: str, focus: str | None = None) -> UserActInfo:
     """Parse one user act hypothesis; ``negate(slot=w)`` is a negate plus an inform of w, ``deny(s=a,s=b)``
     a deny of a and an inform of b, ``s!=v`` a deny of v.
 
     ``confirm(name=X, s=v)`` ("is X Indian?") is a question about X: it asks for X's s and says nothing
-    about the user's goal.
+    about the user's goal. ``focus``: the venue the system has just told about; a nameless ``confirm(s=v)``
+    ("does it have parking?") then asks about it, and reads as ``confirm(name=focus, s=v)``.
     """
     parsed = acts.parse(text)
+    if focus is not None:
+        parsed = tuple(acts.Act("confirm", (acts.Item("name", focus),) + a.items)
+                       if a.type == "confirm" and a.pairs() and a.value_of("name") is None else a for a in parsed)
     informs, denies, names, denied_names, requests = [], [], [], [], []
     for a in parsed:
         if acts.asked_venue((a,)) is not None:

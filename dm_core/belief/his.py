@@ -114,7 +114,7 @@ class HISBelief:
 
     def update(self, system_act: str | None, user_nbest: Sequence[tuple[str, float]]) -> None:
         """One turn: the system act the user answered (None: the last observed one), then the user N-best."""
-        nbest = self._read_nbest(user_nbest)
+        nbest = self._read_nbest(user_nbest, self._focus_after(system_act))
         if system_act is not None and not (self._fresh and read_system_act(system_act).text == self.last_system_act):
             self.observe_system_act(system_act)
         sys_info = self._sys
@@ -210,13 +210,24 @@ class HISBelief:
             for value in ([goal[slot]] if slot in goal else []) + sorted(excluded.get(slot, ())):
                 self._split(slot, value)
 
-    def _read_nbest(self, user_nbest: Sequence[tuple[str, float]]) -> list[tuple[UserActInfo, float]]:
+    def _focus_after(self, system_act: str | None) -> str | None:
+        """The venue a nameless user confirm asks about after this system act: the one it tells about, or after
+        "anything else?" the one in focus; None after a question, a no-match or before any venue."""
+        info = read_system_act(system_act) if system_act is not None else self._sys
+        if info.offer is not None:
+            return info.offer
+        if info.type_keys == ("reqmore",) and self.offered not in (None, NO_VENUE):
+            return self.offered
+        return None
+
+    def _read_nbest(self, user_nbest: Sequence[tuple[str, float]],
+                    focus: str | None = None) -> list[tuple[UserActInfo, float]]:
         merged: dict[str, tuple[UserActInfo, float]] = {}
         for text, score in user_nbest:
             score = float(score)
             if not math.isfinite(score) or score < 0.0:
                 raise ValueError(f"bad confidence {score!r} for {text!r}")
-            info = read_user_act(text)
+            info = read_user_act(text, focus)
             if score > 0.0:
                 prev = merged.get(info.text)
                 merged[info.text] = (info, score + (prev[1] if prev else 0.0))
