@@ -14,7 +14,8 @@ Mask rules (True = allowed):
   (issue 11: a policy trained with a user who never thanks mid-dialogue answered "thank you" with another
   venue, and the act-checker user asked its questions again about each one until the turn limit). This is
   ``useful``, which ``scratch`` leaves out with the other mask rules (the act itself is unchanged);
-- inform: a real venue is in focus and the user's requests are pending;
+- inform: a real venue is in focus and the user's requests are pending, or the user asks to hear it again
+  (repeat: then it says again what the system last told about the venue);
 - reqmore: a real venue is in focus; further (``useful``), only while it still suits the user (h-status offered,
   accepted or completed). "Anything else?" is no answer to a user who asked for another venue, objected to the one
   offered, or changed a constraint so that it no longer fits (issue 11: KTD-Q trained with a user who keeps its
@@ -40,6 +41,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from dm_core import acts
 from dm_core.summary.action_set import ActionContext, SummaryAction, check_bye_rule, register_action_set
 from dm_core.summary.mapping import _confirm, _confreq, _inform, _offer, _request, _select
 from dm_core.summary.state import uact_type
@@ -161,10 +163,23 @@ class Inform(_His):
     kind = "inform"
 
     def allowed(self, ctx: ActionContext) -> bool:
-        return ctx.focus is not None and bool(ctx.pending)
+        """A venue in focus, and requests about it pending or the user asking to hear it again (repeat)."""
+        return ctx.focus is not None and (bool(ctx.pending) or ctx.state.last_uact == "repeat")
 
     def realise(self, ctx: ActionContext) -> str:
+        """The requested slots of the venue in focus; asked to repeat, what the system last told about it."""
+        if ctx.state.last_uact == "repeat" and _told_about(ctx.belief.last_system_act, ctx.belief.offered):
+            return ctx.belief.last_system_act
         return _inform(ctx.h1, ctx.belief, ctx.domain)
+
+
+def _told_about(system_act: str | None, venue: str | None) -> bool:
+    """Whether a system act is an inform about this venue (an offer of it or an answer about it)."""
+    try:
+        parsed = acts.parse(system_act) if system_act else ()
+    except acts.ActParseError:
+        return False
+    return venue is not None and any(a.type == "inform" and a.value_of("name") == venue for a in parsed)
 
 
 class ReqMore(_His):
