@@ -5,10 +5,13 @@ from __future__ import annotations
 
 import pytest
 
+from dm_core.agent import build_agent
 from dm_core.domain import load_domain
+from dm_core.experiments.conditions import Condition
+from dm_core.policy import save_policy
 from dm_core.summary import get_action_set
 from server import engine
-from server.trial import TrialConfigError, load_trial
+from server.trial import DEFAULT_TRIAL, TrialConfigError, load_trial
 from server_helpers import ADMIN, say, start
 
 TRIAL = """trial_id = "action-sets"
@@ -60,19 +63,32 @@ def test_an_arm_on_the_pydial_set_builds_a_pydial_agent_and_a_starting_file_of_a
         engine.start_policy(bad, domain, base)
 
 
-def test_an_arm_can_learn_with_a_per_action_covariance_but_not_from_a_full_covariance_file(tmp_path):
+def test_an_arm_can_learn_with_a_per_action_covariance_but_not_from_a_file_of_the_other_covariance(tmp_path):
+    domain = load_domain("towninfo")
+    for cov in ("full", "per-action"):
+        save_policy(build_agent(Condition(name=cov, ktd={"covariance": cov}), domain).policy, tmp_path / f"{cov}.json")
     path = tmp_path / "t.toml"
     path.write_text('trial_id = "c"\nname = "c"\n[[conditions]]\nname = "blocks"\nktd = { covariance = "per-action" }\n'
-                    '[[conditions]]\nname = "bad"\nstart_policy = "towninfo-baseline.json"\n'
-                    'ktd = { covariance = "per-action" }\n', encoding="utf-8")
+                    '[[conditions]]\nname = "bad"\nstart_policy = "full.json"\nktd = { covariance = "per-action" }\n'
+                    '[[conditions]]\nname = "worse"\nstart_policy = "per-action.json"\nktd = { covariance = "full" }\n'
+                    '[[conditions]]\nname = "kept"\nstart_policy = "per-action.json"\n', encoding="utf-8")
     cfg, base = load_trial(path)
-    domain = load_domain("towninfo")
-    blocks, bad = cfg.conditions
+    blocks, bad, worse, kept = cfg.conditions
     learner = engine.start_agent(blocks, domain, base).policy.learner
     assert learner.config.per_action and learner.chol.shape == (learner.n_actions, learner.n_features,
                                                                  learner.n_features)
     with pytest.raises(ValueError, match="condition bad: .*full covariance"):
         engine.start_policy(bad, domain, base)
+    with pytest.raises(ValueError, match="condition worse: .*per-action covariance"):
+        engine.start_policy(worse, domain, base)
+    assert engine.start_policy(kept, domain, base).learner.config.per_action
+
+
+def test_the_shipped_starting_policies_keep_a_per_action_covariance_as_docs_server_says():
+    cfg, base = load_trial(DEFAULT_TRIAL)
+    domain = load_domain(cfg.domain)
+    for cond in cfg.conditions:
+        assert engine.start_policy(cond, domain, base).learner.config.per_action, cond.name
 
 
 def test_an_unknown_action_set_is_refused_when_the_trial_is_read(tmp_path):
