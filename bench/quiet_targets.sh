@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Issue 13's speed targets in one run, each with a fresh server and database: one SQLite worker without pauses
 # (3 runs), 200 participants pausing 2-6 s (2 runs), PostgreSQL with 2 workers (2 runs) and the in-process turn
-# (2 runs). Prints bench/load.py's JSON lines. Run it on a quiet machine, from the repository's root:
+# (2 runs). Prints bench/load.py's JSON lines and runs the code of the checkout it sits in. Run it on a quiet
+# machine, from the repository's root:
 #   bash bench/quiet_targets.sh [postgresql+psycopg://postgres@127.0.0.1:5432]
 # The PostgreSQL runs drop and re-create the database t_bench on that server.
 set -u
 cd "$(dirname "$0")/.."
+# this checkout's code, not the one the venv was installed from (an editable install points at one tree)
+export PYTHONPATH="$PWD${PYTHONPATH:+:$PYTHONPATH}"
 B=.venv/bin
 PG=${1:-postgresql+psycopg://postgres@127.0.0.1:5432}
 TMP=$(mktemp -d)
