@@ -6,6 +6,8 @@ Rules over the summary state, first allowed match wins:
     is not a goodbye: users say it mid-dialogue and go on asking; rule 7 asks whether they want more);
  3. h-status rejected or last-uact reqalts → offeralt (offer if nothing was offered yet); (HDC row 1)
     then, a venue in focus and the user asking to hear it again (repeat) → inform: what was last told about it;
+    then, a venue in focus that meets the goal and the user stating constraints (restating its goal, or adding
+    one the venue meets) → inform: the venue against the goal (the user may not have heard the offer);
  4. requests pending → inform about the venue in focus (offer one first if there is none);
  5. h-status notfound → offer (tells the user nothing matches), unless b(h1) ≤ ``tentative`` → confirm;
  6. h-status supported and (p-status unique, or nothing left to ask) → offer;      (HDC row 2)
@@ -52,6 +54,8 @@ RULES: tuple[Rule, ...] = (
          ("offeralt", "offer")),
     Rule("the user asks to hear it again", lambda p, s, ok: s.last_uact == "repeat" and s.h_status in (
         "offered", "accepted", "completed"), ("inform",)),
+    Rule("the user states what the venue in focus meets", lambda p, s, ok: s.last_uact == "inform" and s.h_status in (
+        "offered", "accepted", "completed") and not s.requests_pending, ("inform",)),
     Rule("requests pending", lambda p, s, ok: s.requests_pending, ("inform", "offer")),
     Rule("notfound, doubtful", lambda p, s, ok: s.h_status == "notfound" and s.top <= p.tentative, ("confirm", "offer")),
     Rule("notfound", lambda p, s, ok: s.h_status == "notfound" and s.top > p.tentative, ("offer",)),

@@ -163,14 +163,17 @@ class Inform(_His):
     kind = "inform"
 
     def allowed(self, ctx: ActionContext) -> bool:
-        """A venue in focus, and requests about it pending or the user asking to hear it again (repeat)."""
-        return ctx.focus is not None and (bool(ctx.pending) or ctx.state.last_uact == "repeat")
+        """A venue in focus, and requests about it pending, the user asking to hear it again (repeat), or the user
+        stating constraints while it still meets the goal (it is told again against them)."""
+        return ctx.focus is not None and (bool(ctx.pending) or ctx.state.last_uact == "repeat"
+                                          or (ctx.state.last_uact == "inform" and focus_suits(ctx)))
 
     def realise(self, ctx: ActionContext) -> str:
-        """The requested slots of the venue in focus; asked to repeat, what the system last told about it."""
+        """The requested slots of the venue in focus (none asked: its values of the goal's slots); asked to
+        repeat, what the system last told about it."""
         if ctx.state.last_uact == "repeat" and _told_about(ctx.belief.last_system_act, ctx.belief.offered):
             return ctx.belief.last_system_act
-        return _inform(ctx.h1, ctx.belief, ctx.domain)
+        return _inform(ctx.h1, ctx.belief, ctx.domain, answer=bool(ctx.pending) or ctx.state.last_uact != "inform")
 
 
 def _told_about(system_act: str | None, venue: str | None) -> bool:

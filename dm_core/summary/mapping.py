@@ -162,11 +162,13 @@ def _offered_last(belief: BeliefState) -> bool:
     return bool(belief.offered_history) and belief.offered_history[-1] == belief.offered
 
 
-def _inform(h: GoalHypothesis | None, belief: BeliefState, domain: Domain) -> str:
+def _inform(h: GoalHypothesis | None, belief: BeliefState, domain: Domain, answer: bool = True) -> str:
+    """About the venue in focus: the slots requested of it (``answer``; none requested, or not ``answer``: its
+    values of the goal's slots)."""
     venue = venue_in_focus(belief, domain)
     if venue is None or (_offered_last(belief) and not venue_matches(venue, h, domain)):
         return _offer(h, belief, domain, alternative=False)
-    slots = pending_requests(belief) or sorted(belief.requested or {})
+    slots = (pending_requests(belief) or sorted(belief.requested or {})) if answer else []
     items = [Item("name", _safe(venue["name"]))]
     items += [Item(s, _safe(venue.get(s, "none"))) for s in dict.fromkeys(slots) if s != "name"]
     if len(items) == 1:

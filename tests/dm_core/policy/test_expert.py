@@ -56,7 +56,8 @@ def test_selects_between_two_close_hypotheses():
 def test_informs_requested_slots_and_says_bye_when_completed():
     assert _choose(_s(h_status="accepted", requests_pending=True, last_uact="request")) == "inform"
     assert _choose(_s(h_status="completed", last_uact="negate")) == "bye"
-    assert _choose(_s(h_status="completed", last_uact="inform")) == "reqmore"
+    assert _choose(_s(h_status="completed", last_uact="thankyou")) == "reqmore"
+    assert _choose(_s(h_status="completed", last_uact="inform")) == "inform"  # the venue again, against the goal
     assert _choose(_s(h_status="supported", last_uact="bye")) == "bye"
 
 
