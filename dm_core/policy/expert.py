@@ -32,7 +32,7 @@ from typing import Any, Callable
 import numpy as np
 
 from dm_core.policy.base import Decision, Policy, action_set_entry, check_mask, rule_candidates
-from dm_core.summary import ActionSet, SummaryState, action_set_from_spec
+from dm_core.summary import FOCUS_STATUSES, ActionSet, SummaryState, action_set_from_spec
 
 Condition = Callable[["ExpertPolicy", SummaryState, "set[str]"], bool]
 
@@ -52,16 +52,16 @@ RULES: tuple[Rule, ...] = (
          ("bye",)),
     Rule("rejected (HDC row 1)", lambda p, s, ok: s.h_status == "rejected" or s.last_uact == "reqalts",
          ("offeralt", "offer")),
-    Rule("the user asks to hear it again", lambda p, s, ok: s.last_uact == "repeat" and s.h_status in (
-        "offered", "accepted", "completed"), ("inform",)),
-    Rule("the user states what the venue in focus meets", lambda p, s, ok: s.last_uact == "inform" and s.h_status in (
-        "offered", "accepted", "completed") and not s.requests_pending, ("inform",)),
+    Rule("the user asks to hear it again", lambda p, s, ok: s.last_uact == "repeat" and s.h_status in FOCUS_STATUSES,
+         ("inform",)),
+    Rule("the user states what the venue in focus meets", lambda p, s, ok: s.last_uact == "inform"
+         and s.h_status in FOCUS_STATUSES and not s.requests_pending, ("inform",)),
     Rule("requests pending", lambda p, s, ok: s.requests_pending, ("inform", "offer")),
     Rule("notfound, doubtful", lambda p, s, ok: s.h_status == "notfound" and s.top <= p.tentative, ("confirm", "offer")),
     Rule("notfound", lambda p, s, ok: s.h_status == "notfound" and s.top > p.tentative, ("offer",)),
     Rule("supported (HDC row 2)", lambda p, s, ok: s.h_status == "supported" and (s.p_status == "unique" or "request" not in ok),
          ("offer",)),
-    Rule("a venue in focus", lambda p, s, ok: s.h_status in ("offered", "accepted", "completed"), ("reqmore",)),
+    Rule("a venue in focus", lambda p, s, ok: s.h_status in FOCUS_STATUSES, ("reqmore",)),
     Rule("confident (HDC row 3)", lambda p, s, ok: s.top > p.confident, ("request",)),
     Rule("tentative (HDC row 4)", lambda p, s, ok: p.tentative < s.top <= p.confident, ("confreq", "request")),
     Rule("two close hypotheses", lambda p, s, ok: s.second >= p.select_min, ("select",)),

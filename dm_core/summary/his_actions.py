@@ -44,7 +44,7 @@ from typing import Any
 from dm_core import acts
 from dm_core.summary.action_set import ActionContext, SummaryAction, check_bye_rule, register_action_set
 from dm_core.summary.mapping import _confirm, _confreq, _inform, _offer, _request, _select
-from dm_core.summary.state import uact_type
+from dm_core.summary.state import FOCUS_STATUSES, uact_type
 
 BYE_ANYWAY_TURN = 12
 # A thank-you or an ok (summarised as affirm) alone: users say it mid-dialogue and go on asking.
@@ -126,7 +126,7 @@ class Select(_His):
 def focus_suits(ctx: ActionContext) -> bool:
     """A venue is in focus that the user has neither rejected nor asked an alternative to, and it meets h1's goal
     (h-status offered, accepted or completed)."""
-    return ctx.state.h_status in ("offered", "accepted", "completed")
+    return ctx.state.h_status in FOCUS_STATUSES
 
 
 class Offer(_His):

@@ -21,6 +21,8 @@ _UACT_PRIORITY = ("bye", "reqalts", "negate", "deny", "request", "confirm", "inf
 _UACT_ALIASES = {"ack": "affirm"}
 P_STATUSES = ("initial", "none", "unique", "group")
 H_STATUSES = ("initial", "supported", "offered", "accepted", "rejected", "notfound", "completed")
+# a venue in focus that the user has neither rejected nor asked an alternative to, and that meets h1's goal
+FOCUS_STATUSES = ("offered", "accepted", "completed")
 
 
 @dataclass(frozen=True)
